@@ -2,8 +2,13 @@
 
     python evaluate.py --controllers autopilot,mpc,mpc_unconstrained --suite configs/benchmarks/default.yaml --out DIR
     python evaluate.py --out DIR                       # the main comparison (agents.registry.MAIN_COMPARISON)
+    python evaluate.py --suite generalisation --out DIR   # issue 11's held-out conditions against the reference
 
 Prints the comparison table (agents.results) and writes the JSON, CSV and plots (agents.plots) into --out.
+A composite suite (agents.suite: ``parts``, one plain suite per condition; configs/benchmarks/generalisation.yaml
+joins the six held-out conditions of configs/benchmarks/generalisation/ and their reference) runs every part in
+one command and prints one table of controller x condition x BF rows whose cells read
+``reference -> this condition [95 % CI]``: how each controller degrades.
 Bad input (an unknown controller or suite, a suite file with unknown keys, a controller's bad params) exits with
 code 2 and a message naming the argument, file and key. The validation suite of the model is
 ``python -m ship.studies.validation``.
@@ -27,7 +32,8 @@ def parse_args(argv: Optional[Sequence[str]]) -> argparse.Namespace:
     p = argparse.ArgumentParser(prog="evaluate.py", description=__doc__.split("\n\n")[0])
     p.add_argument("--controllers", help="comma-separated names from configs/agents/ (or YAML paths); default: the main "
                                          "comparison: autopilot, mpc, mpc_unconstrained and the shipped policies")
-    p.add_argument("--suite", default="default", help="suite name in configs/benchmarks/ or a YAML path (default: default)")
+    p.add_argument("--suite", default="default", help="suite name in configs/benchmarks/ (default, generalisation, generalisation/haul_turn, ...) or a YAML path "
+                        "(default: default)")
     p.add_argument("--out", required=True, type=Path, help="folder for the results (created)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -77,7 +83,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     result = write(args.out, suite, runs, skipped, command)
     if not args.no_plots:
         write_all(args.out, runs, result["summary"])
-    print(f"suite {suite.config.name}: {len(suite.episodes)} episodes x {len(runs)} controllers in {wall:.1f} s")
+    parts = f" ({len(suite.parts)} conditions: {', '.join(suite.conditions)})" if suite.composite else ""
+    print(f"suite {suite.config.name}{parts}: {len(suite.episodes)} episodes x {len(runs)} controllers in {wall:.1f} s")
     print(result["table"])
     for name, reason in skipped.items():
         print(f"left out {name}: {reason}")

@@ -4,7 +4,14 @@ Window: the RMS and max cross-track error and the RMS speed error use the sample
 minute is the approach from the initial offset); an episode that ended before settle_s uses all its samples.
 Everything else covers the whole episode.
 
+The episode starts with the ship on the track's heading at 3 kn and the weather switched on at t = 0, so in beam
+weather the ship is set off the line before it has found its crab angle: every controller, the unconstrained MPC
+included, is 25-30 m off at the peak of this start transient in BF 6 and 95-140 m in BF 9, 100-250 s into the
+episode. ``rms_cross_track_steady_m`` is the RMS after ``steady_s`` (default 300 s), the track keeping once that
+transient is over; ``rms_cross_track_m`` keeps it in.
+
     rms_cross_track_m        sqrt(mean(e^2)) over the window, e the cross-track error (m)
+    rms_cross_track_steady_m sqrt(mean(e^2)) over t >= steady_s (all samples if the episode ended before) (m)
     max_cross_track_m        max |e| over the window (m)
     rms_speed_error_m_s      sqrt(mean((u_w - V_trawl)^2)) over the window, u_w the speed through the water (m/s)
     success                  1 if the env reported info["is_success"] at the episode's end (envs: on the line at
@@ -39,6 +46,7 @@ class Metric(NamedTuple):
 
 METRICS: tuple[Metric, ...] = (
     Metric("rms_cross_track_m", "m", "RMS cross-track", True),
+    Metric("rms_cross_track_steady_m", "m", "RMS cross-track after the start transient", True),
     Metric("max_cross_track_m", "m", "max cross-track", True),
     Metric("rms_speed_error_m_s", "m/s", "RMS speed error (through water)", True),
     Metric("success", "-", "success", False),
@@ -86,12 +94,18 @@ def _rms(x: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.square(x)))) if x.size else math.nan
 
 
-def episode_metrics(tr: Trajectory, speed_m_s: float, settle_s: float, dt_s: float, thruster_rated_w: float) -> dict[str, float]:
+def _window(time_s: np.ndarray, start_s: float) -> np.ndarray:
+    """The samples at t >= start_s, or all of them if the episode ended before start_s."""
+    window = time_s >= start_s
+    return window if window.any() else np.ones_like(time_s, dtype=bool)
+
+
+def episode_metrics(tr: Trajectory, speed_m_s: float, settle_s: float, dt_s: float, thruster_rated_w: float,
+                    steady_s: float = 300.0) -> dict[str, float]:
     """The METRICS of one episode (module docstring) from its trajectory, the trawling speed (m/s), the settling
-    window (s), the control interval (s) and the thruster's rated power (W; 0 without a thruster)."""
-    window = tr.time_s >= settle_s
-    if not window.any():
-        window = np.ones_like(tr.time_s, dtype=bool)
+    window (s), the control interval (s), the thruster's rated power (W; 0 without a thruster) and the start of
+    the steady window (s)."""
+    window = _window(tr.time_s, settle_s)
     e = tr.cross_track_m[window]
     duration = float(tr.time_s[-1]) if tr.time_s.size else 0.0
     over = float(np.sum(tr.cost))
@@ -99,6 +113,7 @@ def episode_metrics(tr: Trajectory, speed_m_s: float, settle_s: float, dt_s: flo
     ms = 1e3 * tr.decision_s
     return {
         "rms_cross_track_m": _rms(e),
+        "rms_cross_track_steady_m": _rms(tr.cross_track_m[_window(tr.time_s, steady_s)]),
         "max_cross_track_m": float(np.max(np.abs(e))) if e.size else math.nan,
         "rms_speed_error_m_s": _rms(tr.speed_through_water_m_s[window] - speed_m_s),
         "success": float(bool(tr.success)),

@@ -8,6 +8,14 @@
                            95 % stratified bootstrap interval
     tradeoff.png           RMS cross-track error against time over rated torque, one point per controller and BF
                            (the price of respecting the shaft), with both intervals as error bars
+
+A composite suite (agents.suite: one part per condition) gets the same files, keyed by condition: the case grids
+have a row per condition x scenario (x axes shared within a row only: the haul turn's track is 4.3 km, the straight
+line 0.8 km), the bars a group per condition x BF, and the trade-off plot a panel per BF with one marker per
+condition. With a reference condition it also gets
+
+    degradation.png        per BF, each condition's mean RMS cross-track error over the same controller's in the
+                           reference condition (log scale; 1 = no degradation), one bar per controller
 """
 from __future__ import annotations
 
@@ -32,19 +40,26 @@ def _pyplot():
     return plt
 
 
+def _row_key(r: EpisodeResult) -> str:
+    """The case grid's row: the scenario, in a composite suite ``<condition>/<scenario>``."""
+    e = r.episode
+    return e.scenario if e.condition is None else f"{e.condition}/{e.scenario}"
+
+
 def _case_grid(runs: Sequence[ControllerRun], series: Series, xlabel: str, ylabel: str, path: Path,
                reference: float | None = None) -> None:
     """One subplot per case (scenario rows, direction columns), one colour per controller, every seed."""
     plt = _pyplot()
     episodes = runs[0].episodes
-    scenarios = list(dict.fromkeys(r.episode.scenario for r in episodes))
+    scenarios = list(dict.fromkeys(_row_key(r) for r in episodes))
     directions = list(dict.fromkeys(r.episode.direction for r in episodes))
+    composite = episodes[0].episode.condition is not None
     fig, axes = plt.subplots(len(scenarios), len(directions), figsize=(3.6 * len(directions), 2.6 * len(scenarios)),
-                             squeeze=False, sharex=True)
+                             squeeze=False, sharex="row" if composite else True)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for k, run in enumerate(runs):
         for j, r in enumerate(run.episodes):
-            ax = axes[scenarios.index(r.episode.scenario), directions.index(r.episode.direction)]
+            ax = axes[scenarios.index(_row_key(r)), directions.index(r.episode.direction)]
             x, y = series(r)
             first = all(q.episode.case != r.episode.case for q in run.episodes[:j])
             ax.plot(x, y, color=colours[k % len(colours)], lw=0.9, alpha=0.85, label=run.name if first else None)
@@ -55,7 +70,7 @@ def _case_grid(runs: Sequence[ControllerRun], series: Series, xlabel: str, ylabe
                 ax.axhline(reference, color="k", ls="--", lw=0.7)
             ax.set_title(f"{scenario} / {direction}", fontsize=9)
             ax.grid(alpha=0.3)
-            if i == len(scenarios) - 1:
+            if i == len(scenarios) - 1 or composite:
                 ax.set_xlabel(xlabel)
             if j == 0:
                 ax.set_ylabel(ylabel)
@@ -65,26 +80,38 @@ def _case_grid(runs: Sequence[ControllerRun], series: Series, xlabel: str, ylabe
     plt.close(fig)
 
 
+def _group(row: dict) -> tuple:
+    """A summary row's group on the bars' x axis: its BF, in a composite suite (condition, BF)."""
+    return (row["condition"], row["beaufort"]) if "condition" in row else (row["beaufort"],)
+
+
+def _group_label(group: tuple) -> str:
+    return f"BF {group[0]}" if len(group) == 1 else f"{group[0]}\nBF {group[1]}"
+
+
 def metric_bars(summary: Sequence[dict], path: Path, metrics: Sequence[str] = TABLE_METRICS) -> None:
-    """Grouped bars of each metric's mean by BF (one bar per controller) with the interval as error bars."""
+    """Grouped bars of each metric's mean by BF (a composite suite: by condition x BF; one bar per controller)
+    with the interval as error bars."""
     plt = _pyplot()
     controllers = list(dict.fromkeys(row["controller"] for row in summary))
-    bfs = list(dict.fromkeys(row["beaufort"] for row in summary))
+    groups = list(dict.fromkeys(_group(row) for row in summary))
     labels = {m.name: f"{m.label} ({m.unit})" if m.unit != "-" else m.label for m in METRICS}
-    cols = 4
+    composite = len(groups[0]) == 2
+    cols = 2 if composite else 4
     rows = int(np.ceil(len(metrics) / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.0 * rows), squeeze=False)
+    width_in = max(4.2, 0.6 * len(groups)) if composite else 4.2
+    fig, axes = plt.subplots(rows, cols, figsize=(width_in * cols, 3.0 * rows), squeeze=False)
     width = 0.8 / max(len(controllers), 1)
     for ax, name in zip(axes.flat, metrics):
         for k, controller in enumerate(controllers):
-            mine = {row["beaufort"]: row for row in summary if row["controller"] == controller}
-            x = np.arange(len(bfs)) + (k - (len(controllers) - 1) / 2) * width
-            mean = np.array([mine[b][name] if b in mine else np.nan for b in bfs], dtype=float)
-            low = np.array([mine[b][f"{name}_ci_low"] if b in mine else np.nan for b in bfs], dtype=float)
-            high = np.array([mine[b][f"{name}_ci_high"] if b in mine else np.nan for b in bfs], dtype=float)
+            mine = {_group(row): row for row in summary if row["controller"] == controller}
+            x = np.arange(len(groups)) + (k - (len(controllers) - 1) / 2) * width
+            mean = np.array([mine[b][name] if b in mine else np.nan for b in groups], dtype=float)
+            low = np.array([mine[b][f"{name}_ci_low"] if b in mine else np.nan for b in groups], dtype=float)
+            high = np.array([mine[b][f"{name}_ci_high"] if b in mine else np.nan for b in groups], dtype=float)
             err = np.vstack([np.nan_to_num(mean - low), np.nan_to_num(high - mean)])
             ax.bar(x, mean, width, yerr=np.clip(err, 0, None), capsize=2, label=controller)
-        ax.set_xticks(np.arange(len(bfs)), [f"BF {b}" for b in bfs])
+        ax.set_xticks(np.arange(len(groups)), [_group_label(g) for g in groups], fontsize=7 if composite else None)
         ax.set_title(labels[name], fontsize=9)
         ax.grid(alpha=0.3, axis="y")
     for ax in list(axes.flat)[len(metrics):]:
@@ -95,32 +122,84 @@ def metric_bars(summary: Sequence[dict], path: Path, metrics: Sequence[str] = TA
     plt.close(fig)
 
 
-def tradeoff(summary: Sequence[dict], path: Path, x: str = "time_over_rated_s", y: str = "rms_cross_track_m") -> None:
-    """Mean ``y`` against mean ``x`` per controller (one colour) and BF (one marker), intervals as error bars."""
+MARKERS = "osD^vP*Xph<>"
+
+
+def _tradeoff_panel(ax, summary: Sequence[dict], controllers: list[str], key: str, markers: dict, x: str, y: str) -> None:
+    """The points of ``summary`` on one axis: colour by controller, marker by ``row[key]``, intervals as error bars."""
     plt = _pyplot()
-    controllers = list(dict.fromkeys(row["controller"] for row in summary))
-    bfs = list(dict.fromkeys(row["beaufort"] for row in summary))
-    markers = dict(zip(bfs, "osD^vP*X"))
-    labels = {m.name: f"{m.label} ({m.unit})" if m.unit != "-" else m.label for m in METRICS}
-    fig, ax = plt.subplots(figsize=(7.5, 5.0))
     colours = plt.cm.tab10(np.linspace(0.0, 1.0, 10))
     for k, controller in enumerate(controllers):
         for row in (r for r in summary if r["controller"] == controller):
             xerr = [[max(row[x] - row[f"{x}_ci_low"], 0.0)], [max(row[f"{x}_ci_high"] - row[x], 0.0)]]
             yerr = [[max(row[y] - row[f"{y}_ci_low"], 0.0)], [max(row[f"{y}_ci_high"] - row[y], 0.0)]]
-            ax.errorbar(row[x], row[y], xerr=xerr, yerr=yerr, fmt=markers[row["beaufort"]], color=colours[k % 10],
+            ax.errorbar(row[x], row[y], xerr=xerr, yerr=yerr, fmt=markers[row[key]], color=colours[k % 10],
                         capsize=2, ms=6)
     for k, controller in enumerate(controllers):
         ax.plot([], [], "s", color=colours[k % 10], label=controller)
-    for bf in bfs:
-        ax.plot([], [], markers[bf], color="0.4", label=f"BF {bf}")
+    for value, marker in markers.items():
+        ax.plot([], [], marker, color="0.4", label=f"BF {value}" if key == "beaufort" else value)
     ax.set_xscale("symlog", linthresh=1.0)
     ax.set_yscale("log")
-    ax.set_xlabel(labels.get(x, x) + " (symlog)")
-    ax.set_ylabel(labels.get(y, y))
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7, ncol=2)
-    ax.set_title("accuracy against shaft overload, one point per controller and BF", fontsize=9)
+
+
+def tradeoff(summary: Sequence[dict], path: Path, x: str = "time_over_rated_s", y: str = "rms_cross_track_m") -> None:
+    """Mean ``y`` against mean ``x`` per controller (one colour) and BF (one marker), intervals as error bars; a
+    composite suite: one panel per BF, one marker per condition."""
+    plt = _pyplot()
+    controllers = list(dict.fromkeys(row["controller"] for row in summary))
+    bfs = list(dict.fromkeys(row["beaufort"] for row in summary))
+    labels = {m.name: f"{m.label} ({m.unit})" if m.unit != "-" else m.label for m in METRICS}
+    if "condition" in summary[0]:
+        conditions = list(dict.fromkeys(row["condition"] for row in summary))
+        markers = dict(zip(conditions, MARKERS))
+        bfs = sorted(bfs, key=lambda b: (len(b), b))
+        fig, axes = plt.subplots(1, len(bfs), figsize=(7.5 * len(bfs), 5.0), squeeze=False)
+        for ax, bf in zip(axes[0], bfs):
+            _tradeoff_panel(ax, [r for r in summary if r["beaufort"] == bf], controllers, "condition", markers, x, y)
+            ax.set_title(f"BF {bf}: accuracy against shaft overload, one point per controller and condition", fontsize=9)
+    else:
+        markers = dict(zip(bfs, MARKERS[:8]))
+        fig, ax = plt.subplots(figsize=(7.5, 5.0))
+        axes = np.array([[ax]])
+        _tradeoff_panel(ax, summary, controllers, "beaufort", markers, x, y)
+        ax.set_title("accuracy against shaft overload, one point per controller and BF", fontsize=9)
+    for ax in axes[0]:
+        ax.set_xlabel(labels.get(x, x) + " (symlog)")
+        ax.set_ylabel(labels.get(y, y))
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def degradation(summary: Sequence[dict], path: Path, metric: str = "rms_cross_track_m") -> None:
+    """A composite suite with a reference: per BF, each condition's mean ``metric`` over the same controller's in
+    the reference condition (log scale, 1 = no change), one bar per controller; conditions without that BF absent."""
+    plt = _pyplot()
+    reference = summary[0]["reference"]
+    controllers = list(dict.fromkeys(row["controller"] for row in summary))
+    conditions = [c for c in dict.fromkeys(row["condition"] for row in summary) if c != reference]
+    bfs = sorted(dict.fromkeys(row["beaufort"] for row in summary), key=lambda b: (len(b), b))
+    label = next(f"{m.label} ({m.unit})" for m in METRICS if m.name == metric)
+    fig, axes = plt.subplots(1, len(bfs), figsize=(max(6.0, 1.1 * len(conditions)) * len(bfs), 4.2), squeeze=False)
+    width = 0.8 / max(len(controllers), 1)
+    for ax, bf in zip(axes[0], bfs):
+        for k, controller in enumerate(controllers):
+            mine = {r["condition"]: r for r in summary if r["controller"] == controller and r["beaufort"] == bf}
+            value = np.array([mine[c][metric] if c in mine else np.nan for c in conditions], dtype=float)
+            ref = np.array([mine[c][f"{metric}_ref"] if c in mine else np.nan for c in conditions], dtype=float)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ratio = value / ref
+            ax.bar(np.arange(len(conditions)) + (k - (len(controllers) - 1) / 2) * width, ratio, width, label=controller)
+        ax.axhline(1.0, color="k", lw=0.8)
+        ax.set_yscale("log")
+        ax.set_xticks(np.arange(len(conditions)), conditions, fontsize=8, rotation=20)
+        ax.set_ylabel(f"{label} / {reference}'s")
+        ax.set_title(f"BF {bf}: degradation against the '{reference}' condition (same controller)", fontsize=9)
+        ax.grid(alpha=0.3, axis="y", which="both")
+    axes[0, 0].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -138,4 +217,7 @@ def write_all(out: Path, runs: Sequence[ControllerRun], summary: Sequence[dict])
                reference=1.0)
     metric_bars(summary, paths[3])
     tradeoff(summary, paths[4])
+    if "reference" in summary[0]:
+        paths.append(out / "degradation.png")
+        degradation(summary, paths[-1])
     return paths

@@ -3,7 +3,8 @@ tasks (``evaluate.py --backend ray``), and training seeds as tasks (agents.train
 
 ``init(address)`` starts a local cluster by default (``ray.init()``: as many CPUs as the machine has) or joins
 the cluster at ``address``. A benchmark task runs exactly what the local runner runs for that batch
-(agents.runner: its own vector env, the controller built afresh, the same seeds and weather), so every metric is
+(agents.runner, ``Suite.batches``: its own vector env of its part's config in a composite suite, the controller
+built afresh, the same seeds and weather), so every metric is
 the local backend's; only wall-clock figures (decision times, wall_s) differ. The driver merges the batches of
 each controller in suite order, as the local runner does. Ray is an optional extra (``pip install .[ray]``);
 without it ``--backend ray`` fails with an ImportError saying so.
@@ -65,10 +66,14 @@ def run_benchmark_ray(names: Sequence[str], suite: Suite, address: Optional[str]
     specs = check_controllers(names, suite)
     ray = init(address)
     task = ray.remote(num_cpus=1)(run_batch)
-    size = suite.config.max_batch
-    batches = [suite.episodes[s:s + size] for s in range(0, len(suite.episodes), size)]
-    suite_ref = ray.put(suite)
-    refs = {(i, j): task.remote(spec, suite_ref, batch) for i, spec in enumerate(specs) for j, batch in enumerate(batches)}
+    units = suite.batches()  # the local runner's work units, in its order (a composite: batches within each part)
+    part_refs = {}
+    for part, _ in units:
+        if id(part) not in part_refs:
+            part_refs[id(part)] = ray.put(part)
+    batches = [(part_refs[id(part)], batch) for part, batch in units]
+    refs = {(i, j): task.remote(spec, part_ref, batch) for i, spec in enumerate(specs)
+            for j, (part_ref, batch) in enumerate(batches)}
     from tqdm.auto import tqdm
 
     pending = list(refs.values())

@@ -4,9 +4,16 @@ Per controller and BF (the table's rows), every metric of agents.metrics as the 
 95 % stratified bootstrap interval over the cases (agents.stats); decision times as the median and 99th
 percentile over every decision of those episodes (not a mean of per-episode figures).
 
+A composite suite (agents.suite: one part per condition) is summarised per controller x condition x BF instead,
+and, if it names a reference condition, every row also carries ``<metric>_ref``: the same controller's mean in the
+reference condition at the same BF (NaN where the reference has no such BF). The table then shows the
+degradation at a glance: a row's cell reads ``ref -> value [ci_low, ci_high]`` (the reference rows just
+``value [ci_low, ci_high]``). Rows are ordered controller, then condition (suite order), then BF, so each
+controller's block reads down from the reference.
+
 Files (``write``): episodes.csv / episodes.json (one row per controller x episode: case, scenario, BF,
-direction, seed and every metric), summary.csv / summary.json (one row per controller x BF: n, and for every
-metric mean, ci_low, ci_high), controllers.json (per controller: act errors and their first messages,
+direction, seed and every metric; a composite adds the condition), summary.csv / summary.json (one row per
+controller x BF, or controller x condition x BF: n, and for every metric mean, ci_low, ci_high), controllers.json (per controller: act errors and their first messages,
 diagnostics such as failed solves, wall time, decision-time median and p99 over the whole suite; and the
 controllers left out with the reason), run.json (suite, resolved env config, command, machine),
 table.md (the printed table) and trajectories.npz (every episode's time series, keyed
@@ -32,7 +39,7 @@ from .suite import Suite
 
 CONFIDENCE = 0.95
 REPS = 2000
-TABLE_METRICS = ("rms_cross_track_m", "max_cross_track_m", "rms_speed_error_m_s", "success", "time_over_rated_s",
+TABLE_METRICS = ("rms_cross_track_m", "rms_cross_track_steady_m", "max_cross_track_m", "rms_speed_error_m_s", "success", "time_over_rated_s",
                  "peak_torque_ratio", "thruster_energy_MJ", "return")
 
 
@@ -40,14 +47,28 @@ def bf_label(beaufort: Optional[int]) -> str:
     return "-" if beaufort is None else str(beaufort)
 
 
-def summarise(runs: Sequence[ControllerRun]) -> list[dict[str, Any]]:
-    """One row per controller x BF: n episodes, every metric's mean and CI, decision-time median/p99."""
+def _groups(run: ControllerRun) -> list[tuple[Optional[str], Optional[int]]]:
+    """(condition, BF) of the summary rows: conditions in suite order (None in a plain suite), BFs ascending."""
+    conditions = list(dict.fromkeys(r.episode.condition for r in run.episodes))
+    out = []
+    for condition in conditions:
+        bfs = {r.episode.beaufort for r in run.episodes if r.episode.condition == condition}
+        out.extend((condition, bf) for bf in sorted(bfs, key=lambda b: -1 if b is None else b))
+    return out
+
+
+def summarise(runs: Sequence[ControllerRun], reference: Optional[str] = None) -> list[dict[str, Any]]:
+    """One row per controller x BF (a composite suite: controller x condition x BF): n episodes, every metric's
+    mean and CI, decision-time median/p99; with a ``reference`` condition, each metric's reference mean too."""
     rows = []
     for run in runs:
-        for bf in sorted({r.episode.beaufort for r in run.episodes}, key=lambda b: -1 if b is None else b):
-            chosen = [r for r in run.episodes if r.episode.beaufort == bf]
+        for condition, bf in _groups(run):
+            chosen = [r for r in run.episodes if r.episode.beaufort == bf and r.episode.condition == condition]
             cases = list(dict.fromkeys(r.episode.case for r in chosen))
-            row: dict[str, Any] = {"controller": run.name, "beaufort": bf_label(bf), "episodes": len(chosen), "cases": len(cases)}
+            row: dict[str, Any] = {"controller": run.name}
+            if condition is not None:
+                row["condition"] = condition
+            row.update({"beaufort": bf_label(bf), "episodes": len(chosen), "cases": len(cases)})
             for name in METRIC_NAMES:
                 strata = [np.array([r.metrics[name] for r in chosen if r.episode.case == c]) for c in cases]
                 point, low, high = stratified_bootstrap(strata, reps=REPS, confidence=CONFIDENCE)
@@ -58,7 +79,22 @@ def summarise(runs: Sequence[ControllerRun]) -> list[dict[str, Any]]:
             for key in ("decision_ms_median", "decision_ms_p99"):
                 row[f"{key}_ci_low"] = row[f"{key}_ci_high"] = math.nan  # over decisions, not a mean over episodes
             rows.append(row)
+    if reference is not None:
+        _add_reference(rows, reference)
     return rows
+
+
+def _add_reference(rows: list[dict[str, Any]], reference: str) -> None:
+    """Give every row ``reference`` (the condition) and ``<metric>_ref``: the mean of the same controller in the
+    reference condition at the same BF (NaN if the reference has no such BF)."""
+    if not any(row.get("condition") == reference for row in rows):
+        raise ValueError(f"reference condition '{reference}' has no summary rows")
+    means = {(row["controller"], row["beaufort"]): row for row in rows if row.get("condition") == reference}
+    for row in rows:
+        ref = means.get((row["controller"], row["beaufort"]))
+        row["reference"] = reference
+        for name in METRIC_NAMES:
+            row[f"{name}_ref"] = ref[name] if ref is not None else math.nan
 
 
 def controller_report(run: ControllerRun) -> dict[str, Any]:
@@ -74,8 +110,11 @@ def episode_rows(runs: Sequence[ControllerRun]) -> list[dict[str, Any]]:
     for run in runs:
         for r in run.episodes:
             e = r.episode
-            row = {"controller": run.name, "episode": e.index, "case": e.case, "scenario": e.scenario,
-                   "beaufort": bf_label(e.beaufort), "direction": e.direction, "seed": e.seed}
+            row = {"controller": run.name, "episode": e.index}
+            if e.condition is not None:
+                row["condition"] = e.condition
+            row.update({"case": e.case, "scenario": e.scenario, "beaufort": bf_label(e.beaufort), "direction": e.direction,
+                        "seed": e.seed})
             row.update(r.metrics)
             rows.append(row)
     return rows
@@ -88,23 +127,38 @@ def _fmt(value: float, digits: int) -> str:
 def _cell(row: dict, name: str, digits: int) -> str:
     point, low, high = row[name], row.get(f"{name}_ci_low"), row.get(f"{name}_ci_high")
     if low is None or math.isnan(low):
-        return _fmt(point, digits)
-    return f"{_fmt(point, digits)} [{_fmt(low, digits)}, {_fmt(high, digits)}]"
+        text = _fmt(point, digits)
+    else:
+        text = f"{_fmt(point, digits)} [{_fmt(low, digits)}, {_fmt(high, digits)}]"
+    ref = row.get(f"{name}_ref")
+    if ref is None or math.isnan(ref) or row.get("condition") == row.get("reference"):
+        return text  # a plain suite, no reference at this BF, or the reference condition itself
+    return f"{_fmt(ref, digits)} -> {text}"
 
 
 def markdown_table(summary: Sequence[dict], reports: dict[str, dict]) -> str:
-    """The comparison table: one row per controller x BF, means with 95 % stratified bootstrap intervals."""
-    digits = {"rms_cross_track_m": 1, "max_cross_track_m": 1, "rms_speed_error_m_s": 2, "success": 2,
+    """The comparison table: one row per controller x BF (a composite suite: x condition), means with 95 %
+    stratified bootstrap intervals; with a reference condition, each other row's cells are ``ref -> value [CI]``
+    with a caption line above saying so."""
+    digits = {"rms_cross_track_m": 1, "rms_cross_track_steady_m": 1, "max_cross_track_m": 1, "rms_speed_error_m_s": 2, "success": 2,
               "time_over_rated_s": 1, "peak_torque_ratio": 3, "thruster_energy_MJ": 1, "return": 0}
     labels = {m.name: f"{m.label} ({m.unit})" if m.unit != "-" else m.label for m in METRICS}
-    head = ["controller", "BF", "n"] + [labels[m] for m in TABLE_METRICS] + ["decision ms median / p99", "act errors"]
+    composite = any("condition" in row for row in summary)
+    head = (["controller"] + (["condition"] if composite else []) + ["BF", "n"] + [labels[m] for m in TABLE_METRICS]
+            + ["decision ms median / p99", "act errors"])
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for row in summary:
-        cells = [row["controller"], row["beaufort"], str(row["episodes"])]
+        cells = [row["controller"]] + ([row["condition"]] if composite else []) + [row["beaufort"], str(row["episodes"])]
         cells += [_cell(row, m, digits[m]) for m in TABLE_METRICS]
         cells.append(f"{row['decision_ms_median']:.3f} / {row['decision_ms_p99']:.3f}")
         cells.append(str(reports[row["controller"]]["act_errors"]))
         lines.append("| " + " | ".join(cells) + " |")
+    references = {row["reference"] for row in summary if "reference" in row}
+    if references:
+        (reference,) = references
+        lines.insert(0, f"Each condition against the reference condition '{reference}': cells read "
+                        f"`reference -> this condition [95 % CI]` (the same controller's mean at the same BF, the same "
+                        f"directions and seeds); the '{reference}' rows give the reference itself.\n")
     return "\n".join(lines)
 
 
@@ -138,10 +192,18 @@ def machine() -> dict[str, Any]:
             "cpus": os.cpu_count(), "python": sys.version.split()[0]}
 
 
+def _env_configs(suite: Suite) -> dict[str, Any]:
+    """run.json's record of what ran: the env config, or per condition of a composite its suite and env config."""
+    if not suite.composite:
+        return {"env_config": suite.env_config.model_dump(mode="json")}
+    return {"parts": {c: {"suite_file": p.source, "suite": p.config.model_dump(mode="json"),
+                          "env_config": p.env_config.model_dump(mode="json")} for c, p in zip(suite.conditions, suite.parts)}}
+
+
 def write(out: Path, suite: Suite, runs: Sequence[ControllerRun], skipped: dict[str, str], command: str) -> dict[str, Any]:
     """Write the result files (module docstring) into ``out``; returns {summary, reports, table}."""
     out.mkdir(parents=True, exist_ok=True)
-    summary = summarise(runs)
+    summary = summarise(runs, suite.reference)
     reports = {run.name: controller_report(run) for run in runs}
     table = markdown_table(summary, reports)
     _write_csv(out / "episodes.csv", episode_rows(runs))
@@ -152,7 +214,7 @@ def write(out: Path, suite: Suite, runs: Sequence[ControllerRun], skipped: dict[
                                        "rows": summary})
     _write_json(out / "controllers.json", {"controllers": reports, "skipped": skipped})
     _write_json(out / "run.json", {"suite": suite.config.model_dump(mode="json"), "suite_file": suite.source,
-                                   "env_config": suite.env_config.model_dump(mode="json"), "command": command,
+                                   **_env_configs(suite), "command": command,
                                    "machine": machine(), "episodes_per_controller": len(suite.episodes)})
     (out / "table.md").write_text(table + "\n", encoding="utf-8")
     series = {}

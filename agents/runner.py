@@ -1,7 +1,8 @@
 """The benchmark runner: named controllers over a suite's episodes, many ships stepped at once.
 
 For each controller, the suite's episodes (agents.suite: scenario x direction x seed, the same for every
-controller) are run in batches of up to ``max_batch`` ships in one ``TrackKeepingVectorEnv``: every ship is
+controller) are run in batches of up to ``max_batch`` ships in one ``TrackKeepingVectorEnv`` (a composite suite:
+batches within each part, each in an env of that part's config, parts in order; ``Suite.batches``): every ship is
 reset with its seed and its fixed weather (``reset(options={"weather": [...]})``), the controller gets
 ``reset(n, seeds)`` and then, every step, the observation and the instrument info (agents.base), and the
 batch steps until every episode in it has ended (ships whose episode ended are reset by the env's autoreset
@@ -157,7 +158,7 @@ def _run_batch(loaded: LoadedSpec, suite: Suite, batch: Sequence[Episode], run: 
                         thruster_power_ratio=r["thruster_power_ratio"], rudder_rad=r["rudder_rad"], reward=r["reward"],
                         cost=r["cost"], decision_s=r["decision_s"], rudder0_rad=float(rudder0[i]), success=bool(success[i]),
                         corridor_exit=bool(exited[i]), clipped_actions=int(clipped[i]))
-        metrics = episode_metrics(tr, ctx.speed, suite.config.settle_s, ctx.dt, rated)
+        metrics = episode_metrics(tr, ctx.speed, suite.config.settle_s, ctx.dt, rated, suite.config.steady_s)
         run.episodes.append(EpisodeResult(episode, metrics, tr, r["north_m"], r["east_m"], r["along_m"]))
         run.decision_s.append(r["decision_s"])
 
@@ -167,23 +168,25 @@ def run_controller(name: str, suite: Suite, on_done: Callable[[int], None] = lam
     loaded = load_spec(name)
     run = ControllerRun(loaded.name, loaded.spec.description)
     t0 = time.perf_counter()
-    episodes = suite.episodes
-    size = suite.config.max_batch
-    for start in range(0, len(episodes), size):
-        _run_batch(loaded, suite, episodes[start:start + size], run, on_done)
+    for part, batch in suite.batches():
+        _run_batch(loaded, part, batch, run, on_done)
     run.wall_s = time.perf_counter() - t0
     return run
 
 
 def check_controllers(names: Sequence[str], suite: Suite) -> list[LoadedSpec]:
-    """Load every controller's spec and build it once on the suite's environment, before anything runs, so a bad
-    name, a bad params key or a missing dependency fails at once with its file and key (not after minutes)."""
-    venv = TrackKeepingVectorEnv(1, config=suite.env_config)
-    ctx = ControllerContext.from_env(venv)
+    """Load every controller's spec and build it once on each distinct environment of the suite (a composite
+    suite's parts may differ in vessel and track), before anything runs, so a bad name, a bad params key or a
+    missing dependency fails at once with its file and key (not after minutes)."""
+    configs = {}
+    for part in suite.parts or (suite,):
+        configs.setdefault(part.env_config.model_dump_json(), part.env_config)
+    contexts = [ControllerContext.from_env(TrackKeepingVectorEnv(1, config=c)) for c in configs.values()]
     specs = []
     for name in names:
         loaded = load_spec(name)
-        make(loaded, ctx)
+        for ctx in contexts:
+            make(loaded, ctx)
         specs.append(loaded)
     return specs
 

@@ -11,12 +11,30 @@
     seeds: [0]
     duration_s: 120                # episode time limit (s); null: the environment's own
     settle_s: 60                   # metrics (RMS and max cross-track, speed error) start after this time
+    steady_s: 300                  # the steady RMS cross-track starts after this time (past the start transient)
     max_batch: 64                  # ships stepped together in one vector env
 
 The suite expands to episodes: every scenario x direction x seed, the same for every controller (a paired
 comparison). A scenario x direction pair is a *case* (the stratum of the bootstrap); the seed draws the
 initial offset and heading and the gusts (the env's seeding: the same seed, the same draws). Unknown keys,
 unknown scenarios or a bad direction fail at load with the file and the key (ship.configbase).
+
+A *composite* suite joins plain suites as the conditions of one comparison (one vector env holds one vessel and
+one track, so each condition is a suite of its own, run in its own envs):
+
+    # configs/benchmarks/generalisation.yaml
+    name: generalisation
+    description: ...
+    parts: [generalisation/reference, generalisation/haul_turn, ...]   # suite names (configs/benchmarks) or
+                                                                         # .yaml paths (relative: to this file)
+    reference: reference           # optional: the condition the others are compared with (same controller, BF)
+
+Each part's file stem is its *condition* (``haul_turn``). The composite's episodes are the parts' in order,
+numbered 0..N-1 across them, each carrying its condition, and its cases are ``<condition>/<scenario>/<direction>``
+(so the bootstrap strata never mix conditions). A part runs exactly as it does alone: its own env config,
+settle_s, steady_s and max_batch. A composite takes no suite keys of its own (scenarios, seeds, ...), its parts
+are plain suites (no nesting), and condition names are distinct; any of these, an unknown key, a missing part or
+a reference that names no part fails at load with the composite's file and the key.
 """
 from __future__ import annotations
 
@@ -51,6 +69,7 @@ class SuiteConfig(Frozen):
     seeds: list[Annotated[Count, Field(ge=0)]] = Field(min_length=1)
     duration_s: Optional[Positive] = None
     settle_s: NonNegative = 60.0
+    steady_s: NonNegative = 300.0
     max_batch: Annotated[Count, Field(ge=1, le=4096)] = 64
 
     @field_validator("directions")
@@ -68,27 +87,61 @@ class SuiteConfig(Frozen):
         return value
 
 
+class CompositeConfig(Frozen):
+    """A suite made of plain suites, one per condition (module docstring)."""
+
+    name: str
+    description: str = ""
+    parts: list[str] = Field(min_length=1)
+    reference: Optional[str] = None
+
+
 class Episode(NamedTuple):
-    """One episode of a suite: its index, case (scenario x direction), Beaufort number, seed and weather override."""
+    """One episode of a suite: its index, case (scenario x direction), Beaufort number, seed, weather override and,
+    in a composite suite, its condition."""
 
     index: int
-    case: str  # "<scenario>/<direction>"
+    case: str  # "<scenario>/<direction>"; in a composite suite "<condition>/<scenario>/<direction>"
     scenario: str
     beaufort: Optional[int]
     direction: str
     seed: int
     weather: dict  # the env's reset option for this ship (envs: reset(options={"weather": [...]}))
+    condition: Optional[str] = None  # the part of a composite suite it belongs to (None in a plain suite)
 
 
 class Suite(NamedTuple):
-    config: SuiteConfig
+    """A validated suite and its episodes. A plain suite has its env config and no parts; a composite one has
+    ``env_config`` None and its ``parts`` (plain suites whose episodes are the composite's, renumbered)."""
+
+    config: Union[SuiteConfig, CompositeConfig]
     source: str
-    env_config: EnvConfig
+    env_config: Optional[EnvConfig]
     episodes: list[Episode]
+    parts: tuple["Suite", ...] = ()
+    reference: Optional[str] = None  # a composite's reference condition
 
     @property
     def cases(self) -> list[str]:
         return list(dict.fromkeys(e.case for e in self.episodes))
+
+    @property
+    def composite(self) -> bool:
+        return bool(self.parts)
+
+    @property
+    def conditions(self) -> list[str]:
+        """A composite's conditions in suite order (empty for a plain suite)."""
+        return [part.episodes[0].condition for part in self.parts]
+
+    def batches(self) -> list[tuple["Suite", list[Episode]]]:
+        """The work units of a run, in suite order: (plain suite, up to its max_batch consecutive episodes), each
+        run in one vector env of that suite's env config (agents.runner; the Ray backend runs the same units)."""
+        out = []
+        for part in self.parts or (self,):
+            size = part.config.max_batch
+            out.extend((part, part.episodes[s:s + size]) for s in range(0, len(part.episodes), size))
+        return out
 
 
 def _env_config(cfg: SuiteConfig, source: str) -> EnvConfig:
@@ -122,8 +175,12 @@ def _episodes(cfg: SuiteConfig) -> list[Episode]:
     return out
 
 
-def parse_suite(data: Any, source: str = "<dict>") -> Suite:
-    """Validate a mapping as a benchmark suite; errors name the source, the key and the reason."""
+def parse_suite(data: Any, source: str = "<dict>", base_dir: Optional[Path] = None) -> Suite:
+    """Validate a mapping as a benchmark suite, plain or composite (a mapping with ``parts``); errors name the
+    source, the key and the reason. A composite's relative part paths are taken from ``base_dir`` (default: the
+    current directory)."""
+    if isinstance(data, dict) and "parts" in data:
+        return _composite(data, source, base_dir)
     cfg = parse_mapping(SuiteConfig, data, source, "benchmark suite")
     for i, name in enumerate(cfg.scenarios):
         try:
@@ -134,10 +191,55 @@ def parse_suite(data: Any, source: str = "<dict>") -> Suite:
     return Suite(cfg, source, env_config, _episodes(cfg))
 
 
+def _part_path(ref: Any, base_dir: Optional[Path]) -> Path:
+    """A part reference: a suite name under configs/benchmarks or a .yaml path (a relative one from base_dir)."""
+    if not isinstance(ref, str) or not ref:
+        raise ConfigError(f"expected a suite name or a .yaml path, got {ref!r}")
+    candidate = Path(ref)
+    if candidate.suffix in (".yaml", ".yml") and not candidate.is_absolute() and base_dir is not None:
+        candidate = base_dir / candidate
+    return resolve_config_path("benchmarks", candidate if candidate.suffix in (".yaml", ".yml") else ref)
+
+
+def _composite(data: dict, source: str, base_dir: Optional[Path]) -> Suite:
+    own = [k for k in data if k in SuiteConfig.model_fields and k not in CompositeConfig.model_fields]
+    if own:
+        raise ConfigError(f"{source}: key '{own[0]}': a composite suite (with 'parts') takes no {own[0]} of its own; "
+                          f"each part sets its own")
+    cfg = parse_mapping(CompositeConfig, data, source, "composite benchmark suite")
+    parts, seen, offset = [], {}, 0
+    for i, ref in enumerate(cfg.parts):
+        key = f"{source}: key 'parts.{i}'"
+        try:
+            path = _part_path(ref, base_dir)
+            raw = read_yaml(path)
+        except ConfigError as exc:
+            raise ConfigError(f"{key}: {exc}") from None
+        if isinstance(raw, dict) and "parts" in raw:
+            raise ConfigError(f"{key}: {path} is itself a composite suite; the parts of a composite must be plain suites")
+        condition = path.stem
+        if condition in seen:
+            raise ConfigError(f"{key}: condition '{condition}' (the file stem) is already part {seen[condition]}; "
+                              f"conditions must be distinct")
+        seen[condition] = i
+        try:
+            part = parse_suite(raw, str(path))
+        except ConfigError as exc:
+            raise ConfigError(f"{key}: {exc}") from None
+        episodes = [e._replace(index=offset + j, case=f"{condition}/{e.case}", condition=condition)
+                    for j, e in enumerate(part.episodes)]
+        offset += len(episodes)
+        parts.append(part._replace(episodes=episodes))
+    if cfg.reference is not None and cfg.reference not in seen:
+        raise ConfigError(f"{source}: key 'reference': '{cfg.reference}' is not a condition of this suite; "
+                          f"expected one of {list(seen)}")
+    return Suite(cfg, source, None, [e for part in parts for e in part.episodes], tuple(parts), cfg.reference)
+
+
 def load_suite(name_or_path: Union[str, Path]) -> Suite:
     """A shipped suite name (configs/benchmarks) or a YAML path, validated and expanded into episodes."""
     path = resolve_config_path("benchmarks", name_or_path)
-    return parse_suite(read_yaml(path), str(path))
+    return parse_suite(read_yaml(path), str(path), path.parent)
 
 
 def available_suites() -> list[str]:

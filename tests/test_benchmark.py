@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 # ------------------------------------------------------------------------------------------- metrics
-def _synthetic(settle_s: float = 3.0) -> dict:
+def _synthetic(settle_s: float = 3.0, steady_s: float = 4.0) -> dict:
     """A 6-step episode whose metrics are worked out by hand below (dt 1 s, V_trawl 1.5 m/s, thruster 1.2 MW)."""
     tr = Trajectory(
         time_s=np.array([1.0, 2, 3, 4, 5, 6]),
@@ -37,7 +37,7 @@ def _synthetic(settle_s: float = 3.0) -> dict:
         cost=np.array([0.0, 0, 0.5, 1.0, 0.25, 0]),
         decision_s=1e-3 * np.array([1.0, 2, 3, 4, 5, 100]),
         rudder0_rad=0.0, success=True, corridor_exit=False, clipped_actions=3)
-    return episode_metrics(tr, speed_m_s=1.5, settle_s=settle_s, dt_s=1.0, thruster_rated_w=1.2e6)
+    return episode_metrics(tr, speed_m_s=1.5, settle_s=settle_s, dt_s=1.0, thruster_rated_w=1.2e6, steady_s=steady_s)
 
 
 def test_metrics_against_hand_calculation():
@@ -45,6 +45,8 @@ def test_metrics_against_hand_calculation():
     # window t >= 3 s: e = 3, -4, 0, 5 -> mean square (9 + 16 + 0 + 25) / 4 = 12.5
     assert m["rms_cross_track_m"] == pytest.approx(math.sqrt(12.5))
     assert m["max_cross_track_m"] == pytest.approx(5.0)
+    # steady window t >= 4 s: e = -4, 0, 5 -> mean square 41 / 3
+    assert m["rms_cross_track_steady_m"] == pytest.approx(math.sqrt(41.0 / 3.0))
     # speed errors in the window 0.1, -0.2, 0.2, 0.1 -> mean square 0.10 / 4 = 0.025
     assert m["rms_speed_error_m_s"] == pytest.approx(math.sqrt(0.025))
     # cost 0 + 0 + 0.5 + 1 + 0.25 + 0 = 1.75 s over rated, of a 6 s episode
@@ -65,7 +67,9 @@ def test_metrics_against_hand_calculation():
 
 def test_metrics_window_longer_than_the_episode_uses_all_of_it():
     # (100 + 64 + 9 + 16 + 0 + 25) / 6 = 214 / 6
-    assert _synthetic(settle_s=100.0)["rms_cross_track_m"] == pytest.approx(math.sqrt(214.0 / 6.0))
+    m = _synthetic(settle_s=100.0, steady_s=100.0)
+    assert m["rms_cross_track_m"] == pytest.approx(math.sqrt(214.0 / 6.0))
+    assert m["rms_cross_track_steady_m"] == pytest.approx(math.sqrt(214.0 / 6.0))
 
 
 # ------------------------------------------------------------------------------------------- stats

@@ -48,6 +48,27 @@ def test_ray_and_local_backends_give_identical_metrics(cluster):
             np.testing.assert_array_equal(ea.north_m, eb.north_m)
 
 
+def test_ray_and_local_backends_agree_on_a_composite_suite(cluster, tmp_path):
+    # two parts of different env configs (the straight line; the haul-turn track, 1 ship a batch): 2 + 2 episodes in
+    # three work units, each part's batches run in an env of that part's config on either backend
+    beam = {"beam": {"wind_deg": 90, "waves_deg": 90, "current_deg": 90}}
+    part = {"scenarios": ["bf8"], "directions": beam, "seeds": [0, 1], "duration_s": 20, "settle_s": 5}
+    (tmp_path / "line.yaml").write_text(yaml.safe_dump({**part, "name": "line"}))
+    (tmp_path / "turn.yaml").write_text(yaml.safe_dump({**part, "name": "turn", "env": "trackkeeping_haul_turn",
+                                                        "max_batch": 1}))
+    suite = parse_suite({"name": "both", "parts": ["line.yaml", "turn.yaml"]}, "<composite>", tmp_path)
+    local = run_benchmark(["autopilot"], suite, progress=False)
+    remote = run_benchmark_ray(["autopilot"], suite, progress=False)
+    for a, b in zip(local, remote):
+        assert [e.episode for e in a.episodes] == [e.episode for e in b.episodes] == suite.episodes
+        assert [e.episode.condition for e in b.episodes] == ["line", "line", "turn", "turn"]
+        assert a.act_calls == b.act_calls and a.act_errors == b.act_errors == 0
+        for ea, eb in zip(a.episodes, b.episodes):
+            assert {k: v for k, v in ea.metrics.items() if k not in WALL_CLOCK} == \
+                   {k: v for k, v in eb.metrics.items() if k not in WALL_CLOCK}
+            np.testing.assert_array_equal(ea.north_m, eb.north_m)
+
+
 TINY = {"algorithm": "ppo", "n_envs": 4, "timesteps": 512, "seed": 0,
         "env": {"config": "trackkeeping", "overrides": {"time_limit_s": 60}},
         "policy": {"net_arch": [8, 8]}, "hyperparameters": {"n_steps": 64, "batch_size": 128, "n_epochs": 1},

@@ -22,7 +22,9 @@ def vessels(suite) -> set[str]:
 
 
 def test_there_is_a_suite_per_condition_of_issue_11():
-    assert {p.stem for p in SUITES} == {"haul_turn", "strong_current", "mmg_rudder", "cubic_hull", "heavy_gear", "long_warp"}
+    # the six conditions and the reference they are compared with (the training conditions on the same seeds)
+    assert {p.stem for p in SUITES} == {"haul_turn", "strong_current", "mmg_rudder", "cubic_hull", "heavy_gear", "long_warp",
+                                        "reference"}
     for name in available("train"):
         assert load_train_config(name).env.config == "trackkeeping"  # every shipped policy trains on the straight line
 

@@ -13,6 +13,7 @@ directions:
   quarter: {wind_deg: 135, waves_deg: 135, current_deg: 135}   # from the starboard quarter (the capability polar's hardest)
   crossed: {wind_deg: 270, waves_deg: 270, current_deg: 45}    # wind and waves from port, current from the starboard bow
 seeds: [0, 1]
-duration_s: null      # the environment's per-episode time limit (the schedule's time x 1.25)
+duration_s: null      # the environment's per-episode time limit (the track at 0.75 x 3 kn through the water)
 settle_s: 60          # metrics after the first minute
+steady_s: 300         # and the steady RMS cross-track after the start transient (agents/metrics.py)
 max_batch: 64

@@ -10,7 +10,10 @@ prediction:
   rk4_step_s: 0.625      # 8 RK4 steps per 5 s interval (the shaft's -3.4 1/s pole needs h < 0.8 s)
   trawl_model: taut      # the smooth taut-warp prediction of the trawl (ship/trawl.py)
 weights:
-  cross_track: 1.0       # per (10 m)^2 s
+  # 5 per (10 m)^2 s: with 1.0 the torque-limited MPC, set 100-140 m off the line by BF 9 from the beam at the
+  # start, kept its speed instead of coming back (success 0.75, 41.5 m RMS in BF 9); with 5.0 it comes back
+  # (1.00, 23.6 m) at 0.02-0.13 m/s RMS speed error instead of 0.01-0.10 (README, "MPC weights").
+  cross_track: 5.0       # per (10 m)^2 s
   speed: 1.0             # per (0.25 m/s)^2 s, speed through the water against the trawling speed
   yaw_rate: 0.1          # per (0.5 deg/s)^2 s
   rudder: 0.05

@@ -7,7 +7,7 @@ description: PPO behind the torque shield (margin 5 %)
 # exit at 300 so that a far-off ship never prefers to leave (at the 157 m edge the term is -2.6 a step).
 env: {config: trackkeeping, overrides: {reward: {cross_track_scale_m: 30, weights: {corridor_exit: 300}}}}
 n_envs: 64
-timesteps: 8000000
+timesteps: 10000000
 seed: 0
 torch_threads: 1
 policy: {net_arch: [64, 64], activation: tanh, log_std_init: -0.5}

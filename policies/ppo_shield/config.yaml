@@ -6,7 +6,8 @@ env:
       weights:
         corridor_exit: 300
 n_envs: 64
-timesteps: 8000000
+timesteps: 10000000
+wall_limit_s: null
 seed: 0
 torch_threads: 1
 description: PPO behind the torque shield (margin 5 %)

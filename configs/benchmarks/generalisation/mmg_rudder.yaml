@@ -3,7 +3,10 @@
 # the straight 800 m line, BF 6-9 with the Beaufort table's 0.75 m/s current, the trawler's default models and
 # gear). The MPC predicts with the default trawler (its model is not told of the variant: a mismatch like the
 # policies'). Directions as the default suite; seeds 500000-500001 (never a training or validation seed).
-#   python evaluate.py --suite configs/benchmarks/generalisation/mmg_rudder.yaml --controllers autopilot,mpc,ppo,ppo_lagrangian,ppo_shield,sac --out DIR
+# One condition of configs/benchmarks/generalisation.yaml; run with the others (the table reads each controller's
+# values here against the reference condition, generalisation/reference.yaml):
+#   python evaluate.py --suite generalisation --out DIR
+# or alone: python evaluate.py --suite generalisation/mmg_rudder --out DIR
 name: generalisation_mmg_rudder
 description: "the MMG 2015 rudder model instead of Inoue 1981 (configs/vessels/trawler_mmg_rudder.yaml)"
 env: trackkeeping

@@ -1,0 +1,21 @@
+# The generalisation suite (issue 11 item 6): conditions outside the learned policies' training distribution
+# (they trained on configs/envs/trackkeeping.yaml: the straight 800 m line, BF 6-9 with the Beaufort table's
+# 0.75 m/s current, the trawler's default models and gear), one part each (configs/benchmarks/generalisation/;
+# one vector env holds one vessel and one track, so each condition runs in its own envs), and the reference: the
+# training conditions on the same directions and held-out seeds (500000-500001). The MPC predicts with the default
+# trawler throughout (not told of the variant: a mismatch like the policies'). One command, one table: each
+# controller's rows per condition and BF read `reference -> this condition [95 % CI]` (agents/results.py).
+#   python evaluate.py --suite generalisation --out DIR          # the main comparison's controllers
+#   python evaluate.py --suite generalisation --controllers autopilot,ppo_lagrangian --out DIR
+# 7 conditions, 104 episodes per controller (BF 7 and 9, 4 directions, 2 seeds; strong_current BF 9 only).
+name: generalisation
+description: "held-out conditions against the training conditions: haul turn, strong current, MMG rudder, cubic hull, heavy gear, long warp"
+parts:
+  - generalisation/reference        # the training conditions, BF 7 and 9
+  - generalisation/haul_turn        # 600 m out, a 180 deg turn of 1000 m radius, 600 m back
+  - generalisation/strong_current   # BF 9 with a 1.0 m/s current
+  - generalisation/mmg_rudder       # the MMG 2015 rudder model instead of Inoue 1981
+  - generalisation/cubic_hull       # the published cubic MMG hull instead of the cross-flow extension
+  - generalisation/heavy_gear       # 48 t pull at 3 kn instead of 40 t, 10 t more gear mass
+  - generalisation/long_warp        # 800 m of warp instead of 500 m
+reference: reference
