@@ -100,7 +100,8 @@ class HullConfig(Frozen):
     @model_validator(mode="after")
     def _needs_surface(self) -> "HullConfig":
         if self.resistance.model == "ittc1957" and self.wetted_surface_m2 is None:
-            raise ValueError("resistance model ittc1957 needs hull.wetted_surface_m2")
+            raise ValueError("resistance model 'ittc1957' needs key 'hull.wetted_surface_m2': the hull's wetted "
+                             "surface S in m^2 (the area of the ITTC 1957 frictional resistance)")
         return self
 
 

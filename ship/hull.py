@@ -23,6 +23,7 @@ import numpy as np
 from scipy.optimize import nnls
 from scipy.special import comb
 
+from .configbase import ConfigError
 from .registry import Registry
 
 # Regularisation of the speed in denominators (m/s): far below any speed a manoeuvre is run at.
@@ -48,6 +49,9 @@ def _r0(cfg, hull):
 @RESISTANCE.register("ittc1957")
 def _ittc(cfg, hull):
     """Paper 004 eq 5 as a coefficient by 1/2 rho L d u^2: S/(L d) [(1 + k) C_F + dC_F]."""
+    if hull.wetted_surface is None:  # the vessel schema refuses this too; a config built past it must not get R = 0
+        raise ConfigError("hull.resistance model 'ittc1957' needs key 'hull.wetted_surface_m2' (the hull's wetted "
+                          "surface S in m^2, the area of the ITTC 1957 frictional resistance)")
     area_ratio = hull.wetted_surface / (hull.lpp * hull.draught)
     nu, lpp = hull.viscosity, hull.lpp
 
@@ -59,9 +63,12 @@ def _ittc(cfg, hull):
 
 @dataclass(frozen=True)
 class HullGeometry:
+    """Main dimensions (m), wetted surface (m^2; None when the vessel gives none), water density (kg/m^3) and
+    kinematic viscosity (m^2/s)."""
+
     lpp: float
     draught: float
-    wetted_surface: float
+    wetted_surface: float | None
     density: float
     viscosity: float
 
@@ -180,10 +187,12 @@ HULLS.register("crossflow")(CrossflowHull)
 
 
 def build_hull(cfg, density: float, viscosity: float):
+    """The hull model of a vessel's hull section (``cfg``, ship.config.HullConfig) in water of ``density`` (kg/m^3)
+    and kinematic ``viscosity`` (m^2/s)."""
     geometry = HullGeometry(
         lpp=cfg.lpp_m,
         draught=cfg.draught_m,
-        wetted_surface=cfg.wetted_surface_m2 or 0.0,
+        wetted_surface=cfg.wetted_surface_m2,
         density=density,
         viscosity=viscosity,
     )

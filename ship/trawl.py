@@ -231,9 +231,13 @@ class TowedGear(Trawl):
         state[:, idx["gear_vy"]] = u * np.sin(psi) + v * np.cos(psi)
 
     def initial_distance(self, speed: np.ndarray, pull: np.ndarray) -> np.ndarray:
+        """L + s(T) at the steady pull T; L without drag (at rest in the water or no trawl out). A drag below the
+        warp's pull with the gear under the towing point, T(-L) (5.4 kN for the trawler, below 0.18 m/s), has no
+        steady tow on this warp (the sag term would put the gear ahead of the towing point): the gear starts
+        under the towing point, d = 0."""
         tension = self.steady_pull(speed, pull)
         towing = tension > 0.0
-        return self.warp_length + np.where(towing, self.stretch(np.where(towing, tension, 1.0)), 0.0)
+        return np.fmax(self.warp_length + np.where(towing, self.stretch(np.where(towing, tension, 1.0)), 0.0), 0.0)
 
 
 @dataclass(frozen=True)

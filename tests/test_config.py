@@ -98,3 +98,30 @@ def test_thruster_nominal_and_effective_thrust():
     nominal = dnv_nominal_thrust(c.nominal.diameter_m, c.nominal.power_kw, c.nominal.eta1, c.nominal.eta2, c.nominal.eta_m)
     assert nominal == pytest.approx(204.9e3, rel=1e-3)
     assert nominal * math.prod(c.loss_factors.values()) == pytest.approx(175e3, rel=1e-3)
+
+
+ITTC_SURFACE = (r"resistance model 'ittc1957' needs key 'hull.wetted_surface_m2': the hull's wetted surface S in m\^2 "
+                r"\(the area of the ITTC 1957 frictional resistance\)")
+
+
+def test_ittc_resistance_needs_the_wetted_surface(tmp_path):
+    """The ITTC 1957 friction R_F = 1/2 rho S u^2 (1 + k) C_F (paper 004 eq 5) scales with the wetted surface S: a
+    vessel file without S is refused, naming the file, the key and what it holds (not given R_F = 0), and so is a
+    hull built past the schema (a validated config copied with S removed), by the hull model itself. A hull with
+    the constant R'_0 (the KVLCC2s) needs no S."""
+    from ship.hull import build_hull
+
+    data = vessel_dict("trawler")
+    del data["hull"]["wetted_surface_m2"]
+    path = tmp_path / "no_surface.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError, match=rf"no_surface.yaml: key 'hull': .*{ITTC_SURFACE}"):
+        load_vessel_config(path)
+    bypassed = load_vessel_config("trawler").hull.model_copy(update={"wetted_surface_m2": None})
+    with pytest.raises(ConfigError, match=r"^hull.resistance model 'ittc1957' needs key 'hull.wetted_surface_m2' \(the "
+                                          r"hull's wetted surface S in m\^2, the area of the ITTC 1957 frictional "
+                                          r"resistance\)$"):
+        build_hull(bypassed, 1025.0, 1.19e-6)
+    r0_hull = load_vessel_config("kvlcc2_l7").hull
+    assert r0_hull.resistance.model == "r0" and r0_hull.wetted_surface_m2 is None
+    assert build_hull(r0_hull, 1000.0, 1.14e-6).g.wetted_surface is None
