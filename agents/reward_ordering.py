@@ -151,6 +151,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--json", action="store_true", help="print JSON instead of the Markdown table")
     args = p.parse_args(argv)
     suite = load_suite(args.suite)
+    if suite.composite:  # the ordering compares returns of one reward on one env; a composite has several envs
+        p.error(f"--suite: '{args.suite}' is a composite suite ({', '.join(suite.conditions)}): name one of its parts")
     names = [n.strip() for n in args.controllers.split(",") if n.strip()]
     t0 = time.perf_counter()
     runs = [run_controller(name, suite) for name in names]

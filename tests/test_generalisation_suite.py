@@ -196,3 +196,14 @@ def test_evaluate_cli_on_a_composite_suite(composite, tmp_path, capsys):
     rows = json.loads((out / "summary.json").read_text())["rows"]
     assert [(r["condition"], r["beaufort"]) for r in rows] == [("straight", "6"), ("straight", "8"), ("turn", "8")]
     assert not math.isnan(rows[2]["rms_cross_track_m_ref"])
+
+
+def test_reward_ordering_refuses_a_composite_suite(capsys):
+    """The reward ordering compares one reward on one env; a composite suite has several: exit 2, naming it."""
+    from agents.reward_ordering import main as ordering_main
+
+    with pytest.raises(SystemExit) as exc:
+        ordering_main(["--suite", "generalisation"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "--suite" in err and "composite" in err and "haul_turn" in err
