@@ -119,7 +119,7 @@ class TrackKeepingVectorEnv(LimitedSpec, VectorEnv):
         actions = np.asarray(actions)
         pending = self._pending
         if pending.any():  # their actions are ignored (NEXT_STEP): do not let them fail the check
-            actions = np.array(actions, dtype=np.float64)
+            actions = np.array(actions)  # a copy of its own dtype: core.check still refuses what is not real numbers
             if actions.ndim == 2 and actions.shape[0] == self.num_envs:
                 actions[pending] = 0.0
         res = self.core.step(actions)

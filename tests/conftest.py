@@ -27,6 +27,20 @@ def cached_scope(default: str):
     return scope
 
 
+@pytest.fixture(autouse=True)
+def _env_plants_per_test_while_mapping():
+    """While mutmut maps tests to functions (as ``cached_scope``), each test builds its env plants afresh: the step
+    kernel traces envs.observations/rewards/signals/track once per plant, and with envs.core.plant_for's per-process
+    cache only the first test of the session would be seen calling them."""
+    import sys
+
+    core = sys.modules.get("envs.core")
+    clear = getattr(getattr(core, "plant_for", None), "cache_clear", None)
+    if clear is not None and os.environ.get("MUTANT_UNDER_TEST") == "stats":
+        clear()
+    yield
+
+
 @pytest.fixture(scope=cached_scope("session"))
 def trawler() -> ShipModel:
     return load_model("trawler")

@@ -20,7 +20,27 @@ Targets:
 * ``force``: the force modules of ship/ (hull, propeller, bseries, propulsors, rudder, thruster, wind, waves,
   current_load, plant, overload) against the physics value tests that pin them (numpy backend);
 * ``trawl``: ship/trawl.py, the last force module, against the trawl tests (they simulate, so it runs apart);
-* ``envs``: envs/ against the environment tests (tests/test_env*.py).
+* ``envs``: envs/ against the environment tests (tests/test_env*.py), without two modules: ``envs/render.py``
+  draws the frames (colours, line widths, label text, layout), so most of its mutants change a picture that no value
+  test can pin without restating the drawing code; what the picture must show (the ship and gear where they are, the
+  weather arrows' directions, the overload colour) is tested in tests/test_env_render.py, outside the score.
+  ``envs/bench.py`` is the throughput script: its mutants change what is timed and how it is printed, not the
+  environment. Their own tests (tests/test_env_render.py, the bench tests) are left out of the selection with them,
+  and so are the repeats of two preset-parametrised episode tests on presets that exercise nothing the kept ones do
+  not (``TARGETS["envs"]``); the tests that render through the environments stay (the envs' render plumbing).
+
+``--recheck BASE --workdir DIR NAME ...`` re-runs the named mutants (after tests were added) in a fresh DIR and
+prints the score of BASE's run with their new verdicts.
+
+``--sample N --workdir DIR`` completes an interrupted run in DIR (kept as it is): mutmut judges mutants cheapest
+first (by the summed time of the tests that reach them), so the judged ones are a complete stratum; a uniform random
+sample of N of the rest (``--seed``) is run, and the report adds the estimate for all mutants with its 95 % interval
+(run it again with another seed to enlarge the sample). On the shared 2-core machine the envs target's full run
+would take about two hours with one child (a survivor runs every test that reaches it); ``--sample`` is how its score
+was taken (README). ``--recheck`` keeps the sample: its report is the re-checked sampled score.
+
+Time limit per mutant (``TIMEOUT_*``): (mutmut's estimate + 5 s) x 3 wall seconds; a mutant still running then is
+looping or has lost a bound, and counts as caught.
 
 Compiled step functions are cached by a hash of their generated C source, so a mutant in force code that
 the simulator traces is compiled afresh (about 2 s); the cache of the unmutated code lives in the work
@@ -34,7 +54,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
+import random
 import re
 import shutil
 import subprocess
@@ -42,10 +64,12 @@ import sys
 import tempfile
 import time
 from collections import Counter
+from fnmatch import fnmatch
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 EQUIVALENTS = Path(__file__).resolve().parent / "mutation_equivalents.md"
+SAMPLE_FILE = "sample.json"  # --sample: the draw (seed, number of mutants left, names)
 COPIED = ("ship", "envs", "agents", "configs", "tests", "pyproject.toml", "README.md")  # agents, README: env tests use them
 
 FORCE_MODULES = ("hull", "propeller", "bseries", "propulsors", "rudder", "thruster", "wind", "waves",
@@ -70,9 +94,30 @@ TARGETS = {
                   "tests/test_dynamics.py::test_casadi_symbols_match_numpy",
                   "tests/test_dynamics.py::test_port_starboard_mirror_symmetry"],
     },
+    # envs/ without render.py and bench.py (see the module docstring), against the environment tests minus
+    # test_env_render.py (render.py's drawing), the bench tests, and the repeats of two preset-parametrised episode
+    # tests (``deselect``): they still run on the presets that differ in what they exercise (the calm default, BF 9 head
+    # weather, the haul turn's second leg, the paper's combined loads, the 3 kn current). The tests that render through
+    # the environments stay: they pin the envs' render plumbing (render modes, one frame per ship, closing).
     "envs": {
         "modules": ["envs/*.py"],
-        "tests": ["tests/test_env*.py"],
+        "exclude": ["envs/render.py", "envs/bench.py"],
+        "tests": ["tests/test_env_values.py", "tests/test_env_task.py", "tests/test_env_defects.py",
+                  "tests/test_env_tools.py", "tests/test_envs.py", "tests/test_env_contracts.py"],
+        "deselect": [
+            *(f"tests/test_env_defects.py::test_along_track_and_waypoint_distance_stay_in_range[trawlgym/TrackKeeping-{p}-v0]"
+              for p in ("BF6", "BF7", "BF8", "PaperCombinedBF6", "PaperCombinedBF7", "PaperCombinedBF8",
+                        "PaperCombinedBF9", "PaperWavesBF9", "PaperWindBF9")),
+            *(f"tests/test_envs.py::test_random_action_soak[trawlgym/TrackKeeping-{p}-v0]"
+              for p in ("BF6", "BF7", "BF8", "PaperCombinedBF6", "PaperCombinedBF7", "PaperCombinedBF8",
+                        "PaperWavesBF9", "PaperWindBF9")),
+            "tests/test_env_defects.py::test_render_reuses_its_figure_and_is_fast",  # times render.py's drawing
+            "tests/test_env_tools.py::test_display_available_reads_the_environment",  # render.py alone
+            "tests/test_env_tools.py::test_timed_counts_every_call_and_divides_by_the_time_it_took",
+            "tests/test_env_tools.py::test_workload_is_seeded_float32_in_the_spread",
+            "tests/test_env_tools.py::test_bench_figures_step_n_ships_with_the_workload",
+            "tests/test_env_tools.py::test_bench_command_line",
+        ],
     },
 }
 # The planted bugs of issue 12's table (``--planted``): (name, file, text, replacement, the test that must catch it).
@@ -105,6 +150,12 @@ PLANTED = [
      'cmd[:, CMD["delta_cmd"]] = a[:, 0] * self.rudder_max', 'cmd[:, CMD["delta_cmd"]] = -a[:, 0] * self.rudder_max',
      "tests/test_env_values.py::test_positive_rudder_action_turns_the_bow_to_starboard"),
 ]
+# The time limit of a mutant's test run: mutmut kills it after (estimate + constant) x multiplier wall seconds, or twice
+# that in CPU seconds (the estimate: the summed durations of its tests when mutmut mapped them, under the same load).
+# A mutant that runs that long is looping or has lost a bound (an episode that never ends): it counts as caught. Waiting
+# for a core stretches the wall time: x 3 + 5 s leaves a test room for a machine loaded three times over.
+TIMEOUT_CONSTANT_S = 5.0
+TIMEOUT_MULTIPLIER = 3.0
 # mutmut exit codes, as mutmut.stats.status_by_exit_code has them, grouped for the score
 CAUGHT = {"killed", "timeout", "segfault", "caught by type check"}
 MISSED = {"survived", "no tests"}
@@ -143,8 +194,9 @@ def _toml_list(values: list[str]) -> str:
     return "[" + ", ".join(json.dumps(v) for v in values) + "]"
 
 
-def prepare(workdir: Path, modules: list[str], tests: list[str]) -> None:
-    """Copy the tree into ``workdir`` and write the mutmut section of its pyproject.toml."""
+def prepare(workdir: Path, modules: list[str], tests: list[str], deselect: list[str] = ()) -> None:
+    """Copy the tree into ``workdir`` and write the mutmut section of its pyproject.toml (``deselect``: pytest node
+    id prefixes left out of the test selection)."""
     if workdir.exists():
         shutil.rmtree(workdir)
     workdir.mkdir(parents=True)
@@ -164,14 +216,78 @@ source_paths = ["ship", "envs"]
 only_mutate = {_toml_list(modules)}
 also_copy = ["configs", "agents", "README.md"]
 pytest_add_cli_args = ["-p", "no:cacheprovider", "-p", "no:randomly"]
-pytest_add_cli_args_test_selection = {_toml_list(tests)}
+pytest_add_cli_args_test_selection = {_toml_list(tests + [a for d in deselect for a in ("--deselect", d)])}
 process_isolation = "forkserver"
 use_git_change_detection = false
-timeout_constant = 10.0
-timeout_multiplier = 20.0  # wall limit (estimate + 10 s) x 20: the machine is shared, a mutant may wait long for a core
+timeout_constant = {TIMEOUT_CONSTANT_S}
+timeout_multiplier = {TIMEOUT_MULTIPLIER}
 """
     with open(workdir / "pyproject.toml", "a", encoding="utf-8") as fh:
         fh.write(section)
+
+
+def _run_mutmut(workdir: Path, max_children: int, no_compile: bool, mutants: list[str], log_name: str) -> int:
+    """``mutmut run`` in the snapshot ``workdir`` (all its mutants, or the ones named); mutmut's exit code."""
+    env = dict(os.environ, TRAWLGYM_CACHE=str(workdir / "cache"), OMP_NUM_THREADS="1", PYTHONHASHSEED="0")
+    if no_compile:
+        env["CC"] = str(workdir / "no-such-compiler")
+    cmd = [_mutmut(), "run", "--max-children", str(max_children), *mutants]
+    with open(workdir / log_name, "w", encoding="utf-8") as log:
+        code = subprocess.run(cmd, cwd=workdir, env=env, stdout=log, stderr=subprocess.STDOUT).returncode
+    if code != 0:
+        print(f"mutmut exited with {code}: see {workdir / log_name}", file=sys.stderr)
+    return code
+
+
+def stratified(results: dict[str, str], equivalents: dict[str, str], sample: dict) -> dict:
+    """The score of a run that was interrupted and completed by a uniform random sample (``--sample``): the mutants
+    judged before the sample (a complete stratum: mutmut runs them cheapest first) counted as they are, the sampled
+    ones standing for all ``population`` mutants left (weight population / sample size). The 95 % interval comes from
+    Wilson's interval of the sample's caught share (with the finite-population correction)."""
+    drawn = set(sample["names"])
+    first = {n: st for n, st in results.items() if n not in drawn and st != "not checked"}
+    rest = {n: st for n, st in results.items() if n in drawn}
+    a, b = score(first, equivalents)["TOTAL"], score(rest, equivalents)["TOTAL"]
+    w = sample["population"] / max(len(drawn), 1)
+    caught = a.get("caught", 0) + w * b.get("caught", 0)
+    survived = a.get("survived", 0) + w * b.get("survived", 0)
+    judged_b = b.get("caught", 0) + b.get("survived", 0)
+    p_lo, p_hi = _wilson(b.get("caught", 0), judged_b, 1.0 - len(drawn) / max(sample["population"], 1))
+    judged_a = a.get("caught", 0) + a.get("survived", 0)
+
+    def total(p: float) -> float:  # the total score if the sample's caught share were p (it is linear in p)
+        return (a.get("caught", 0) + w * p * judged_b) / (judged_a + w * judged_b)
+    return {"judged_first": a, "sample": b, "sample_size": len(drawn), "population_left": sample["population"],
+            "seed": sample["seed"], "weight": round(w, 4),
+            "estimate": {"mutants": len(first) + sample["population"], "caught": round(caught, 1),
+                         "survived": round(survived, 1),
+                         "equivalent": round(a.get("equivalent", 0) + w * b.get("equivalent", 0), 1),
+                         "score": round(caught / (caught + survived), 4) if caught + survived else None,
+                         "score_95": [round(total(p_lo), 4), round(total(p_hi), 4)] if judged_b else None}}
+
+
+def _wilson(k: int, n: int, fpc: float, z: float = 1.96) -> tuple[float, float]:
+    """Wilson's 95 % interval of a proportion k / n drawn without replacement (finite-population correction ``fpc`` =
+    1 - n / N, as an effective sample size n / fpc); it stays inside [0, 1] and has a width at k = n."""
+    if n == 0:
+        return 0.0, 1.0
+    n_eff = n / max(fpc, 1e-12)
+    p = k / n
+    centre = (p + z * z / (2 * n_eff)) / (1 + z * z / n_eff)
+    half = z * math.sqrt(p * (1 - p) / n_eff + z * z / (4 * n_eff * n_eff)) / (1 + z * z / n_eff)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def print_estimate(est: dict) -> None:
+    a, b, e = est["judged_first"], est["sample"], est["estimate"]
+    print(f"\nsampled completion: {a['mutants']} mutants judged first (caught {a.get('caught', 0)}, survived "
+          f"{a.get('survived', 0)}, equivalent {a.get('equivalent', 0)}); a sample of {est['sample_size']} of the "
+          f"{est['population_left']} left (seed {est['seed']}: caught {b.get('caught', 0)}, survived {b.get('survived', 0)}, "
+          f"equivalent {b.get('equivalent', 0)})")
+    if e["score"] is not None:
+        print(f"estimated for all {e['mutants']}: caught {e['caught']}, survived {e['survived']}, equivalent "
+              f"{e['equivalent']}: score {100 * e['score']:.1f} % (95 % {100 * e['score_95'][0]:.1f}-"
+              f"{100 * e['score_95'][1]:.1f} %)")
 
 
 def _mutmut() -> str:
@@ -238,7 +354,11 @@ from mutmut.mutation.diff_apply import find_mutant, get_diff_for_mutant
 status = dict(a.split("=", 1) for a in sys.argv[2:])
 with open(sys.argv[1], "w", encoding="utf-8") as fh:
     for name, st in status.items():
-        fh.write(f"=== {name} ({st})\\n{get_diff_for_mutant(name, path=find_mutant(name).path)}\\n\\n")
+        try:
+            diff = get_diff_for_mutant(name, path=find_mutant(name).path)
+        except Exception as exc:  # a base run's mutant this snapshot does not hold (the source changed)
+            diff = f"(no diff: {exc!r})"
+        fh.write(f"=== {name} ({st})\\n{diff}\\n\\n")
 """
 
 
@@ -284,6 +404,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--no-compile", action="store_true",
                    help="no C compiler for the simulator: the CasADi virtual machine evaluates the steps")
     p.add_argument("--report-only", action="store_true", help="re-read the verdicts of a finished run in --workdir")
+    p.add_argument("--recheck", type=Path, default=None, metavar="BASE",
+                   help="the mutants named are re-run in --workdir (a fresh folder) and their verdicts replace those of the "
+                        "finished run in BASE; the score printed is the combined one")
+    p.add_argument("--sample", type=int, default=None, metavar="N",
+                   help="complete an interrupted run in --workdir (kept, not wiped): run a uniform random sample of N of "
+                        "its mutants not yet judged and report the score of the judged ones plus the sample's estimate "
+                        "for the rest, with its 95 %% interval")
+    p.add_argument("--seed", type=int, default=0, help="the --sample draw's seed (default 0)")
     p.add_argument("mutants", nargs="*", help="mutant names or globs to (re)run, as mutmut takes them")
     args = p.parse_args(argv)
     if args.planted:
@@ -293,7 +421,8 @@ def main(argv: list[str] | None = None) -> int:
 
     target = TARGETS[args.target]
     workdir = (args.workdir or Path(tempfile.gettempdir()) / "trawlgym-mutation" / args.target).resolve()
-    modules = _expand(target["modules"], ROOT)
+    excluded = set(_expand(target.get("exclude", []), ROOT))
+    modules = [m for m in _expand(target["modules"], ROOT) if m not in excluded]
     if args.modules:
         wanted = [m.strip() for m in args.modules.split(",") if m.strip()]
         unknown = [m for m in wanted if not any(Path(x).stem == m for x in modules)]
@@ -305,24 +434,49 @@ def main(argv: list[str] | None = None) -> int:
     if not tests:
         p.error("no test files match the selection")
 
+    deselect = [] if args.tests else list(target.get("deselect", []))
+    base = args.recheck.resolve() if args.recheck else None
+    if base is not None and not (base / "mutants").is_dir():
+        p.error(f"--recheck: {base} holds no mutmut run")
+    if base is not None and base == workdir:
+        p.error("--recheck: give the re-check its own --workdir (the run there would be wiped)")
     started = time.time()
-    if not args.report_only:
-        prepare(workdir, modules, tests)
-        env = dict(os.environ, TRAWLGYM_CACHE=str(workdir / "cache"), OMP_NUM_THREADS="1", PYTHONHASHSEED="0")
-        if args.no_compile:
-            env["CC"] = str(workdir / "no-such-compiler")
-        print(f"mutating {len(modules)} module(s) against {len(tests)} test file(s) in {workdir}", flush=True)
-        cmd = [_mutmut(), "run", "--max-children", str(args.max_children), *args.mutants]
-        with open(workdir / "mutmut.log", "w", encoding="utf-8") as log:
-            code = subprocess.run(cmd, cwd=workdir, env=env, stdout=log, stderr=subprocess.STDOUT).returncode
+    if args.sample is not None and not args.report_only:
+        if not (workdir / "mutants").is_dir():
+            p.error(f"--sample: {workdir} holds no mutmut run to complete")
+        pending = sorted(n for n, st in verdicts(workdir).items() if st == "not checked")
+        drawn = random.Random(args.seed).sample(pending, min(args.sample, len(pending)))
+        sample = {"seed": [args.seed], "population": len(pending), "names": drawn}
+        if (workdir / SAMPLE_FILE).exists():  # a larger sample: the earlier draw plus N of the mutants it left
+            earlier = json.loads((workdir / SAMPLE_FILE).read_text(encoding="utf-8"))
+            sample = {"seed": list(earlier["seed"]) + [args.seed], "population": earlier["population"],
+                      "names": earlier["names"] + drawn}
+        (workdir / SAMPLE_FILE).write_text(json.dumps(sample, indent=1, ensure_ascii=False), encoding="utf-8")
+        print(f"running {len(drawn)} more mutants for a sample of {len(sample['names'])} of the {sample['population']} "
+              f"not judged in the run in {workdir}", flush=True)
+        code = _run_mutmut(workdir, args.max_children, args.no_compile, drawn, "mutmut-sample.log")
         if code != 0:
-            print(f"mutmut exited with {code}: see {workdir / 'mutmut.log'}", file=sys.stderr)
+            return code
+        (workdir / "sample_runtime_s.txt").write_text(f"{time.time() - started:.1f}\n", encoding="utf-8")
+    elif not args.report_only:
+        prepare(workdir, modules, tests, deselect)
+        print(f"mutating {len(modules)} module(s) against {len(tests)} test file(s) in {workdir}", flush=True)
+        code = _run_mutmut(workdir, args.max_children, args.no_compile, args.mutants, "mutmut.log")
+        if code != 0:
             return code
         (workdir / "runtime_s.txt").write_text(f"{time.time() - started:.1f}\n", encoding="utf-8")
     results = verdicts(workdir)
     if not results:
         print(f"no mutmut results in {workdir}", file=sys.stderr)
         return 1
+    if base is not None:  # the re-checked mutants' new verdicts over the base run's
+        def named(n: str) -> bool:
+            return not args.mutants or any(fnmatch(n, g) for g in args.mutants)
+
+        rechecked = {n: s for n, s in results.items() if named(n)}  # a glob replaces all the base's mutants it names
+        base_results = verdicts(base)
+        results = {n: s for n, s in base_results.items() if not named(n)} | rechecked
+        print(f"{len(rechecked)} re-checked mutant(s) merged over the {len(results)} of {base}")
     equivalents = read_equivalents()
     run_modules = {module_of(n) for n in results}
     stale = sorted(n for n in set(equivalents) - set(results) if module_of(n) in run_modules)
@@ -330,10 +484,22 @@ def main(argv: list[str] | None = None) -> int:
     survivors = write_survivors(workdir, results, equivalents)
     runtime_file = workdir / "runtime_s.txt"
     elapsed = float(runtime_file.read_text()) if runtime_file.exists() else time.time() - started
-    report = {"target": args.target, "modules": modules, "tests": tests, "runtime_s": round(elapsed, 1),
+    report = {"target": args.target, "modules": modules, "tests": tests, "deselected": deselect,
+              "recheck_of": str(base) if base else None, "runtime_s": round(elapsed, 1),
               "summary": summary, "survivors": survivors, "unknown_equivalents": stale}
     (workdir / "report.json").write_text(json.dumps(report, indent=2, ensure_ascii=False), encoding="utf-8")
     print_table(summary)
+    sample_file = (base or workdir) / SAMPLE_FILE
+    if sample_file.exists():
+        sample = json.loads(sample_file.read_text(encoding="utf-8"))
+        if base is not None:  # the base's unjudged mutants out of the sample that the re-check replaced leave the rest
+            drawn = set(sample["names"])
+            replaced = [n for n, st in base_results.items() if named(n) and st == "not checked" and n not in drawn]
+            unjudged = [n for n, st in rechecked.items() if st == "not checked" and n not in drawn]
+            sample["population"] += len(unjudged) - len(replaced)
+        report["sampled"] = estimate = stratified(results, equivalents, sample)
+        (workdir / "report.json").write_text(json.dumps(report, indent=2, ensure_ascii=False), encoding="utf-8")
+        print_estimate(estimate)
     print(f"\n{len(survivors)} non-equivalent survivor(s): {workdir / 'survivors.txt'}")
     if stale:
         print(f"{len(stale)} name(s) in {EQUIVALENTS.name} are not mutants of this run (renumbered?): {stale[:5]}")

@@ -257,7 +257,7 @@ def test_span_is_the_slice_of_consecutive_fields():
     index = {"a": 0, "b": 1, "c": 2, "d": 4}
     assert span(index, ("a", "b", "c")) == slice(0, 3)
     assert span(index, ("b",)) == slice(1, 2)
-    with pytest.raises(AssertionError, match="not consecutive"):
+    with pytest.raises(AssertionError, match="^fields are not consecutive$"):
         span(index, ("c", "d"))
 
 
