@@ -121,11 +121,11 @@ class SB3Policy(Controller):
         return actions
 
     def diagnostics(self) -> dict[str, float]:
-        """The shield's projections (rpm commands lowered) and their rate per decision."""
+        """The shield's projections (rpm commands lowered) and the ship-decisions they are of, since the last reset:
+        counts, which the runner adds over batches (a rate would not add up)."""
         if self.shield is None:
             return {}
-        return {"shield_projections": float(self.projections),
-                "shield_projection_rate": self.projections / self.decisions if self.decisions else 0.0}
+        return {"shield_projections": float(self.projections), "shield_decisions": float(self.decisions)}
 
 
 def _algorithm(train_config: Any, path: Path):

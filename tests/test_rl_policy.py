@@ -94,4 +94,6 @@ def test_the_benchmark_runner_runs_a_learned_policy(tmp_path, run_folder):
     assert run.act_errors == 0 and len(run.episodes) == 4
     assert all(np.isfinite(e.metrics["rms_cross_track_m"]) for e in run.episodes)
     assert all(e.metrics["decision_ms_median"] > 0 for e in run.episodes)
-    assert "shield_projections" in run.diagnostics
+    # counts over the batch: one decision per ship and act call (the smoke suite's 4 ships share one batch)
+    assert run.diagnostics["shield_decisions"] == 4 * run.act_calls
+    assert 0 <= run.diagnostics["shield_projections"] <= run.diagnostics["shield_decisions"]
