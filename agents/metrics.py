@@ -64,6 +64,7 @@ METRICS: tuple[Metric, ...] = (
     Metric("clipped_actions", "-", "clipped action components", True),
 )
 METRIC_NAMES = tuple(m.name for m in METRICS)
+METRIC_LABELS = {m.name: f"{m.label} ({m.unit})" if m.unit != "-" else m.label for m in METRICS}  # for tables, plots
 
 
 @dataclass

@@ -24,7 +24,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .metrics import METRICS
+from .metrics import METRIC_LABELS
 from .results import TABLE_METRICS
 from .runner import ControllerRun, EpisodeResult
 
@@ -95,7 +95,6 @@ def metric_bars(summary: Sequence[dict], path: Path, metrics: Sequence[str] = TA
     plt = _pyplot()
     controllers = list(dict.fromkeys(row["controller"] for row in summary))
     groups = list(dict.fromkeys(_group(row) for row in summary))
-    labels = {m.name: f"{m.label} ({m.unit})" if m.unit != "-" else m.label for m in METRICS}
     composite = len(groups[0]) == 2
     cols = 2 if composite else 4
     rows = int(np.ceil(len(metrics) / cols))
@@ -112,7 +111,7 @@ def metric_bars(summary: Sequence[dict], path: Path, metrics: Sequence[str] = TA
             err = np.vstack([np.nan_to_num(mean - low), np.nan_to_num(high - mean)])
             ax.bar(x, mean, width, yerr=np.clip(err, 0, None), capsize=2, label=controller)
         ax.set_xticks(np.arange(len(groups)), [_group_label(g) for g in groups], fontsize=7 if composite else None)
-        ax.set_title(labels[name], fontsize=9)
+        ax.set_title(METRIC_LABELS[name], fontsize=9)
         ax.grid(alpha=0.3, axis="y")
     for ax in list(axes.flat)[len(metrics):]:
         ax.axis("off")
@@ -123,6 +122,11 @@ def metric_bars(summary: Sequence[dict], path: Path, metrics: Sequence[str] = TA
 
 
 MARKERS = "osD^vP*Xph<>"
+
+
+def _bfs_in_order(summary: Sequence[dict]) -> list[str]:
+    """The summary's BF labels ('6', '10', '-'), numerically ordered (shorter labels first, then by text)."""
+    return sorted(dict.fromkeys(row["beaufort"] for row in summary), key=lambda b: (len(b), b))
 
 
 def _tradeoff_panel(ax, summary: Sequence[dict], controllers: list[str], key: str, markers: dict, x: str, y: str) -> None:
@@ -151,11 +155,10 @@ def tradeoff(summary: Sequence[dict], path: Path, x: str = "time_over_rated_s", 
     plt = _pyplot()
     controllers = list(dict.fromkeys(row["controller"] for row in summary))
     bfs = list(dict.fromkeys(row["beaufort"] for row in summary))
-    labels = {m.name: f"{m.label} ({m.unit})" if m.unit != "-" else m.label for m in METRICS}
     if "condition" in summary[0]:
         conditions = list(dict.fromkeys(row["condition"] for row in summary))
         markers = dict(zip(conditions, MARKERS))
-        bfs = sorted(bfs, key=lambda b: (len(b), b))
+        bfs = _bfs_in_order(summary)
         fig, axes = plt.subplots(1, len(bfs), figsize=(7.5 * len(bfs), 5.0), squeeze=False)
         for ax, bf in zip(axes[0], bfs):
             _tradeoff_panel(ax, [r for r in summary if r["beaufort"] == bf], controllers, "condition", markers, x, y)
@@ -167,8 +170,8 @@ def tradeoff(summary: Sequence[dict], path: Path, x: str = "time_over_rated_s", 
         _tradeoff_panel(ax, summary, controllers, "beaufort", markers, x, y)
         ax.set_title("accuracy against shaft overload, one point per controller and BF", fontsize=9)
     for ax in axes[0]:
-        ax.set_xlabel(labels.get(x, x) + " (symlog)")
-        ax.set_ylabel(labels.get(y, y))
+        ax.set_xlabel(METRIC_LABELS.get(x, x) + " (symlog)")
+        ax.set_ylabel(METRIC_LABELS.get(y, y))
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -181,8 +184,8 @@ def degradation(summary: Sequence[dict], path: Path, metric: str = "rms_cross_tr
     reference = summary[0]["reference"]
     controllers = list(dict.fromkeys(row["controller"] for row in summary))
     conditions = [c for c in dict.fromkeys(row["condition"] for row in summary) if c != reference]
-    bfs = sorted(dict.fromkeys(row["beaufort"] for row in summary), key=lambda b: (len(b), b))
-    label = next(f"{m.label} ({m.unit})" for m in METRICS if m.name == metric)
+    bfs = _bfs_in_order(summary)
+    label = METRIC_LABELS[metric]
     fig, axes = plt.subplots(1, len(bfs), figsize=(max(6.0, 1.1 * len(conditions)) * len(bfs), 4.2), squeeze=False)
     width = 0.8 / max(len(controllers), 1)
     for ax, bf in zip(axes[0], bfs):

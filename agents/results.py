@@ -32,7 +32,7 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
-from .metrics import METRIC_NAMES, METRICS
+from .metrics import METRIC_LABELS, METRIC_NAMES
 from .runner import ControllerRun
 from .stats import stratified_bootstrap
 from .suite import Suite
@@ -142,9 +142,8 @@ def markdown_table(summary: Sequence[dict], reports: dict[str, dict]) -> str:
     with a caption line above saying so."""
     digits = {"rms_cross_track_m": 1, "rms_cross_track_steady_m": 1, "max_cross_track_m": 1, "rms_speed_error_m_s": 2, "success": 2,
               "time_over_rated_s": 1, "peak_torque_ratio": 3, "thruster_energy_MJ": 1, "return": 0}
-    labels = {m.name: f"{m.label} ({m.unit})" if m.unit != "-" else m.label for m in METRICS}
     composite = any("condition" in row for row in summary)
-    head = (["controller"] + (["condition"] if composite else []) + ["BF", "n"] + [labels[m] for m in TABLE_METRICS]
+    head = (["controller"] + (["condition"] if composite else []) + ["BF", "n"] + [METRIC_LABELS[m] for m in TABLE_METRICS]
             + ["decision ms median / p99", "act errors"])
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for row in summary:
