@@ -16,6 +16,11 @@ Control, from the guidance's desired heading (rad, relative to the track course)
   sideways force at the bow (a force to starboard at the bow turns the bow to starboard, as positive rudder).
   The force vector is emitted as the env's (ahead, starboard) thruster action.
 
+Engaging is bumpless (as a ship's autopilot is switched in while trawling): on the first act of an episode the
+heading and speed integrals are set so that the loops ask for the rudder angle and rpm the ship already has (within
+the integrals' bounds), and the guidance's crab filter starts from the measured drift. From a settled start (envs
+config ``initial.settled``) the autopilot then holds the balance it finds instead of first undoing it.
+
 Everything is an env action, so the rate limits, the thruster's slew and lag and the clip counting of
 envs.actions apply to the autopilot as to every other controller. Params: configs/agents/autopilot*.yaml.
 """
@@ -108,12 +113,16 @@ class Autopilot(Controller):
         self.guidance.reset(self.n)
         self.heading_int = np.zeros(self.n)
         self.speed_int = np.zeros(self.n)
+        self.engaging = np.ones(self.n, dtype=bool)  # the next act is the episode's first: engage bumplessly
 
     def act(self, obs: np.ndarray, info: Mapping[str, np.ndarray]) -> np.ndarray:
         ctx = self.context
         m = ctx.decode(self._check_obs(obs))
         ref = self.guidance.references(m)
         self.last_references = ref
+        if self.engaging.any():
+            self._engage(m, ref, self.engaging)
+            self.engaging = np.zeros(self.n, dtype=bool)
         rudder, demand = self._rudder(m, ref)
         actions = np.zeros((self.n, ctx.act_dim))
         actions[:, ctx.action_names.index("rudder")] = rudder / ctx.scales["rudder_max"]
@@ -123,6 +132,20 @@ class Autopilot(Controller):
         return np.clip(actions, -1.0, 1.0).astype(np.float32)
 
     # ------------------------------------------------------------------ the loops
+    def _engage(self, m: dict, ref: dict, ships: np.ndarray) -> None:
+        """Set the integrals of ``ships`` (bool mask) so the loops' first demands are the present rudder and rpm."""
+        h, s = self.p.heading, self.p.speed
+        error = wrap(m["heading_error"] - ref["heading"])
+        if h.ki > 0:  # -(kp e + kd r + ki I) = delta
+            bound = math.radians(h.integral_limit_deg) / h.ki
+            held = np.clip(-(m["rudder"] + h.kp * error + h.kd * m["yaw_rate"]) / h.ki, -bound, bound)
+            self.heading_int = np.where(ships, held, self.heading_int)
+        if s.enabled and s.ki_rpm_per_m > 0:  # base + kp err + ki I = n (rpm)
+            bound = s.integral_limit_rpm / s.ki_rpm_per_m
+            err = self.context.speed - m["speed_through_water"]
+            held = (units.rps_to_rpm(m["rpm"] - self.base_n) - s.kp_rpm_per_m_s * err) / s.ki_rpm_per_m
+            self.speed_int = np.where(ships, np.clip(held, -bound, bound), self.speed_int)
+
     def _rudder(self, m: dict, ref: dict) -> tuple[np.ndarray, np.ndarray]:
         """Saturated rudder command and the PID's unsaturated demand (rad)."""
         h, dt = self.p.heading, self.context.dt

@@ -116,13 +116,16 @@ def pairwise(per_controller: dict[str, list[dict]], margin: float = MARGIN) -> d
             "agreement": agree / dominated if dominated else float("nan"), "contradictions": contradictions}
 
 
-def mean_order_ok(rows: dict[str, dict[str, float]]) -> list[str]:
-    """Pairs of controllers whose mean errors are both lower for one, but whose mean return is not higher for it."""
+def mean_order_ok(rows: dict[str, dict[str, float]], margin: float = MARGIN) -> list[str]:
+    """Pairs of controllers whose mean errors are both lower for one (by more than the fraction ``margin``, as in
+    ``pairwise``: from a settled start two autopilots can differ by 0.3 % in an error, which no reward need rank),
+    but whose mean return is not higher for it."""
     bad = []
     for a, b in itertools.permutations(rows, 2):
         ra, rb = rows[a], rows[b]
-        if _dominates(ra, rb) and not ra["return"] > rb["return"]:
-            bad.append(f"{a} has both mean errors below {b}'s but mean return {ra['return']:.1f} <= {rb['return']:.1f}")
+        if _dominates(ra, rb, margin) and not ra["return"] > rb["return"]:
+            bad.append(f"{a} has both mean errors more than {margin:.0%} below {b}'s but mean return {ra['return']:.1f} "
+                       f"<= {rb['return']:.1f}")
     return bad
 
 

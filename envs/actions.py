@@ -55,6 +55,7 @@ class ActionMap:
         self.dim = len(self.names)
         self.rudder_max = model.limits.rudder_max
         self.n_mid, self.n_half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+        self.rpm_bounds = (lo, hi)  # rev/s: the propeller rates the actions reach
         self.max_thrust = model.max_thrust
 
     def check(self, actions: np.ndarray) -> np.ndarray:

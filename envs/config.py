@@ -149,10 +149,22 @@ class ActionSpec(Frozen):
 
 
 class InitialSpec(Frozen):
-    """Initial-condition spread (uniform, +-): cross-track offset (m) and heading off the track course (deg)."""
+    """The start of an episode: the spread (uniform, +-) of the cross-track offset (m) and of the heading (deg), and
+    whether the ship starts settled in its weather.
+
+    settled (default): the ship has been trawling in the episode's mean weather (ship.trim): it moves over the
+        ground on a course ``heading_deg``-spread off the track's, at the trawling speed through the water, crabbed
+        into the weather with the rudder and rpm that balance it and the gear streamed astern in the water's flow;
+        where that speed needs more than ``settled_torque_ratio`` x the rated shaft torque, or an rpm outside
+        ``actions.rpm_range``, at the nearest speed that does not.
+    not settled (the paper's runs): heading ``heading_deg``-spread off the track course, 3 kn through the water
+        straight ahead, the rudder amidships, the vessel's approach rpm, and the weather switched on at t = 0.
+    """
 
     cross_track_m: NonNegative = 20.0
     heading_deg: Annotated[Number, Field(ge=0, le=90)] = 10.0
+    settled: bool = True
+    settled_torque_ratio: Annotated[Number, Field(gt=0, le=1.1)] = 0.95
 
 
 class RewardWeights(Frozen):

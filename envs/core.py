@@ -45,6 +45,7 @@ from ship.model import ENV_IDX, IDX, STATE, ModelOptions, ShipModel, load_model
 from ship.overload import step_cost
 from ship.scenario import options_for
 from ship.simulator import Simulator
+from ship.trim import settle
 
 from . import observations, rewards
 from .actions import ActionMap
@@ -235,7 +236,7 @@ class TrackKeepingCore:
         self.schedule.set(ships, env[:, ENV_IDX["current_north"]], env[:, ENV_IDX["current_east"]])
         if self.fixed_steps is None:
             self.max_steps[ships] = steps_for(self.schedule.end_time(ships), self.dt)
-        state = self.model.initial_state(self.speed, self.initial_n, chi0 + dpsi, m, env)
+        state, settled = self._initial_state(ships, chi0 + dpsi, env)
         dn, de = x0 - cross0 * math.sin(chi0), y0 + cross0 * math.cos(chi0)
         for a, b in (("x", "y"), ("gear_x", "gear_y")):
             state[:, IDX[a]] += dn
@@ -248,7 +249,25 @@ class TrackKeepingCore:
         self.segment[ships], self.steps[ships], self.clipped_total[ships] = 0, 0, 0
         self.along[ships] = self.along0[ships] = self.along_ref[ships] = along
         self.started[ships] = True
-        return self._reset_info(ships)
+        return dict(self._reset_info(ships), settled=settled)
+
+    def _initial_state(self, ships: np.ndarray, heading: np.ndarray, env: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The ships' states at the origin (config ``initial``) and whether each is settled in its weather (N,) bool.
+
+        Settled: the trim (ship.trim) in the episode's mean weather on the course ``heading`` (rad, the track's plus
+        the drawn offset), so the gusts start from their mean. Otherwise, and for a ship whose trim finds no balance
+        (about 0.5 % of BF 9 episodes, all in following weather; reset info ``settled`` False), on ``heading``
+        straight ahead."""
+        if not self.config.initial.settled:
+            return self.model.initial_state(self.speed, self.initial_n, heading, ships.size, env), np.zeros(ships.size, bool)
+        means = np.array([self.weather.draws[i].weather.environment(1)[0] for i in ships])
+        trim = settle(self.model, heading, self.speed, means, self.actions.rpm_bounds,
+                      self.config.initial.settled_torque_ratio)
+        state, unsettled = trim.state, ~trim.settled
+        if unsettled.any():
+            state[unsettled] = self.model.initial_state(self.speed, self.initial_n, heading[unsettled],
+                                                        int(unsettled.sum()), env[unsettled])
+        return state, trim.settled
 
     def _reset_info(self, ships: np.ndarray) -> dict[str, np.ndarray]:
         """The episode's draw; its keys are disjoint from the step info's (the vector env puts both in one dict)."""

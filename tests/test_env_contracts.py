@@ -380,7 +380,7 @@ def test_reset_info_names_the_episodes_draw_and_fixed_scenarios_win():
     for seed in range(8):
         _, info = env.reset(seed=seed, options={"weather": {"scenario": "bf9"}})
         assert sorted(info) == sorted(["scenario", "beaufort", "wind_from_deg", "wave_from_deg", "current_from_deg",
-                                       "time_limit_s"])
+                                       "time_limit_s", "settled"])
         assert info["scenario"] == 3 and info["beaufort"] == 9
         w = env.unwrapped.core.weather.draws[0].weather
         assert (info["wind_from_deg"], info["wave_from_deg"], info["current_from_deg"]) == pytest.approx(
@@ -395,7 +395,7 @@ def test_the_ship_starts_at_the_first_waypoint_of_a_track_off_the_origin():
     from envs.kernel import OUT_IDX
     from ship.model import IDX
 
-    config = {"initial": {"cross_track_m": 0, "heading_deg": 0},
+    config = {"initial": {"cross_track_m": 0, "heading_deg": 0, "settled": False},
               "track": {"kind": "waypoints", "points_m": [[100.0, -50.0], [400.0, 250.0]]}}
     core = TrackKeepingCore(load_env_config(config), 1)
     assert core.track.pose_at_start() == pytest.approx((100.0, -50.0, math.radians(45.0)), abs=1e-12)

@@ -16,7 +16,7 @@ corridor_half_width_lpp: 2.0 # terminate beyond 2 L (157 m) off the track
 speed_margin: 0.25
 success_cross_track_m: 25
 actions: {rpm_range: [76, 100], thruster: true, thruster_deadband: 0.02}
-initial: {cross_track_m: 20, heading_deg: 10}
+initial: {cross_track_m: 20, heading_deg: 10, settled: true}  # settled in the mean weather (ship.trim)
 reward:                      # envs/rewards.py: a step on schedule on the line at 3 kn through the water pays 1
   weights: {progress: 1.0, cross_track: 0.5, heading: 0.0, speed: 0.5, rudder: 0.05, rpm: 0.05, thruster: 0.02, corridor_exit: 50.0}
   cross_track_scale_m: null  # the corridor half-width: -0.5 at the corridor edge

@@ -1,0 +1,258 @@
+"""Settled trawling: the steady straight-line state of a ship in its mean weather.
+
+A trawler that has been towing along a line for a while is in balance with its weather: it moves over the
+ground along the line's course at the trawling speed through the water, not turning; its heading is crabbed
+into the weather by the drift angle at which the hull's lift balances the side loads, the rudder holds the
+yaw moment left over, the propeller rate the surge force, and the gear streams astern in the water's flow at
+the steady tow's distance. This module finds that state.
+
+Unknowns per ship: heading psi (rad), rudder angle delta (rad) and propeller rate n (rev/s), the thruster
+idle. Equations: du/dt = dv/dt = dr/dt = 0 at r = 0 (ShipModel.derivatives, the plant's own force code).
+Known: the ground velocity g, along the course with |g - c| = V through the water (c the current), so the
+water's flow past the ship, and with it the gear's place astern of the towing point (the trawl's
+``initial_distance`` along -(g - c)/V) and the gear's velocity (g), do not depend on the unknowns.
+
+The solve is a Newton iteration with limited steps, unrolled a fixed number of times into one CasADi
+expression and compiled (ship.codegen), so a batch of ships settles in one call. A ship whose balance needs
+more rudder than the vessel has, or a propeller rate outside the allowed range, or that does not converge,
+is reported as not settled (``Trim.settled``); the state returned for it is then the last iterate, clamped to
+the limits, which the caller should not use as an equilibrium.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+
+from .codegen import compile_batch
+from .integrator import as_mapping
+from .layout import ENV_IDX, ENVIRONMENT, IDX, STATE
+from .model import ShipModel
+from .overload import torque_ratio
+from .xp import casadi_ops
+
+UNKNOWNS = ("psi", "delta", "n")
+NEWTON_ITERATIONS = 40
+MAX_STEP = (0.08, 0.08, 0.15)  # rad, rad, rev/s: the largest change of an unknown in the first Newton iteration
+STEP_DECAY = 0.94  # and in iteration k, MAX_STEP x STEP_DECAY^k
+N_FLOOR = 0.2  # rev/s: the lowest propeller rate an iterate takes
+RESIDUAL_TOLERANCE = 1e-6  # m/s^2 (surge, sway) and rad/s^2 x Lpp (yaw): accelerations left at the trim
+# known inputs of the compiled solve, per ship: ground velocity (north, east, m/s), gear offset from the towing
+# point (north, east, m), initial guess of the unknowns
+_KNOWN = ("g_north", "g_east", "gear_dn", "gear_de", "psi0", "delta0", "n0")
+
+
+@dataclass(frozen=True)
+class Trim:
+    """Settled states of a batch of ships (arrays over ships)."""
+
+    state: np.ndarray  # (N, len(STATE)): the settled state at the origin (x = y = 0), actuators at their trim
+    settled: np.ndarray  # (N,) bool: converged, rudder within its limit and rpm within the allowed range
+    residual: np.ndarray  # (N,) largest remaining acceleration (m/s^2; yaw as r_dot Lpp)
+    drift_deg: np.ndarray  # (N,) heading minus the direction of the velocity through the water (deg, > 0: bow to starboard)
+    speed: np.ndarray  # (N,) speed through the water the ship settled at (m/s)
+    torque_ratio: np.ndarray  # (N,) shaft torque over its rating at the trim
+
+
+def current_across(course: np.ndarray, current_north: np.ndarray, current_east: np.ndarray) -> np.ndarray:
+    """The current's component across ``course`` (rad), m/s, > 0 to starboard of it."""
+    return -current_north * np.sin(course) + current_east * np.cos(course)
+
+
+def ground_velocity(course: np.ndarray, speed, current_north: np.ndarray, current_east: np.ndarray) -> np.ndarray:
+    """Ground velocity (N, 2) (north, east, m/s) along ``course`` (rad) that is ``speed`` (m/s, scalar or (N,)) through
+    the water.
+
+    g = s t with |s t - c| = V: s = c.t + sqrt(V^2 - (c.n)^2). ValueError where the current across the course is as
+    fast as the ship (no ground velocity along the course exists)."""
+    t_n, t_e = np.cos(course), np.sin(course)
+    along = current_north * t_n + current_east * t_e
+    across = current_across(course, current_north, current_east)
+    if np.any(np.abs(across) >= speed):
+        k = int(np.argmax(np.abs(across) - speed))
+        raise ValueError(f"a current of {abs(across[k]):.2f} m/s across the course is not slower than the "
+                         f"{np.broadcast_to(speed, across.shape)[k]:.2f} m/s through the water: no ground track along "
+                         "the course")
+    s = along + np.sqrt(speed * speed - across * across)
+    return np.column_stack([s * t_n, s * t_e])
+
+
+def _residual_function(model: ShipModel) -> ca.Function:
+    """(z = (psi, delta, n), known, p) -> (residual (3,), Jacobian (3, 3)) of the trim equations."""
+    z = ca.SX.sym("z", 3)
+    k = as_mapping(_KNOWN, ca.vertsplit(ca.SX.sym("k", len(_KNOWN))))
+    known = ca.vertcat(*k.values())
+    p = ca.SX.sym("p", len(ENVIRONMENT))
+    psi, delta, n = ca.vertsplit(z)
+    c, sn = ca.cos(psi), ca.sin(psi)
+    s = {name: 0.0 * psi for name in STATE}
+    s.update(psi=psi, delta=delta, n=n, n_ref=n, n_2=n,
+             u=k["g_north"] * c + k["g_east"] * sn, v=-k["g_north"] * sn + k["g_east"] * c,
+             gear_vx=k["g_north"] + 0.0 * psi, gear_vy=k["g_east"] + 0.0 * psi)
+    if model.trawl is not None:
+        tx, ty = model.trawl.tow_point(casadi_ops, 0.0, 0.0, psi)
+        s.update(gear_x=tx + k["gear_dn"], gear_y=ty + k["gear_de"])
+    d = model.derivatives(casadi_ops, s, as_mapping(ENVIRONMENT, ca.vertsplit(p)))
+    residual = ca.vertcat(d["u"], d["v"], d["r"] * model.lpp)
+    torque = torque_ratio(model, model.forces(casadi_ops, s, as_mapping(ENVIRONMENT, ca.vertsplit(p))), psi)
+    return ca.Function("trim_residual", [z, known, p], [residual, ca.jacobian(residual, z), torque])
+
+
+def _solve(a: ca.SX, b: ca.SX) -> ca.SX:
+    """x with a x = b for a 3 x 3 system, by Cramer's rule (no pivoting: the trim Jacobian is well conditioned)."""
+    det = ca.det(a)
+    cols = []
+    for j in range(3):
+        aj = ca.horzcat(*[b if i == j else a[:, i] for i in range(3)])
+        cols.append(ca.det(aj) / det)
+    return ca.vertcat(*cols)
+
+
+def _newton_function(model: ShipModel) -> ca.Function:
+    """(known, unused, p) -> (psi, delta, n, max |residual|, Q / Q_rated): the unrolled, step-limited Newton iteration."""
+    res = _residual_function(model)
+    known = ca.SX.sym("k", len(_KNOWN))
+    unused = ca.SX.sym("unused", 1)
+    p = ca.SX.sym("p", len(ENVIRONMENT))
+    z = known[4:7]
+    limit = ca.DM(MAX_STEP)
+    # the iterates stay where the model is defined and the answer can lie: the propeller turning ahead (a balance
+    # below the allowed rpm is searched at a higher speed), the rudder a little past its stops
+    lower = ca.DM([-ca.inf, -model.limits.rudder_max - 0.2, N_FLOOR])
+    upper = ca.DM([ca.inf, model.limits.rudder_max + 0.2, 1.2 * model.limits.n_max])
+    for k in range(NEWTON_ITERATIONS):
+        r, jac, _ = res(z, known, p)
+        step = _solve(jac, r)
+        reach = limit * STEP_DECAY**k  # shrinking: a Newton iteration that cycles between two points settles between them
+        z = ca.fmin(ca.fmax(z - ca.fmin(ca.fmax(step, -reach), reach), lower), upper)
+    r, _, torque = res(z, known, p)
+    return ca.Function("trim_newton", [known, unused, p], [ca.vertcat(z, ca.mmax(ca.fabs(r)), torque)], ["x", "u", "p"], ["z"])
+
+
+@lru_cache(maxsize=8)
+def _compiled(model: ShipModel):
+    return compile_batch([_newton_function(model)], f"trim_{model.cfg.name}_{model.options.tag}")[0]
+
+
+def _current(model: ShipModel, env: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The current (north, east, m/s) in the kinematics: the environment's, or none with the current as a load."""
+    if model.options.current == "relative_velocity":
+        return env[:, ENV_IDX["current_north"]], env[:, ENV_IDX["current_east"]]
+    return np.zeros(env.shape[0]), np.zeros(env.shape[0])
+
+
+def _flow(model: ShipModel, known: np.ndarray, env: np.ndarray) -> np.ndarray:
+    """The direction (rad) of the ships' velocity through the water, from the ground velocities in ``known``."""
+    cn, ce = _current(model, env)
+    return np.arctan2(known[:, 1] - ce, known[:, 0] - cn)
+
+
+def _solve_at(model: ShipModel, course: np.ndarray, speed: np.ndarray, env: np.ndarray, n0: np.ndarray,
+              guess: np.ndarray | None = None):
+    """One compiled solve at ``speed`` (N,) m/s through the water from the initial guess (N, 3) of (drift rad, delta
+    rad, n rev/s) (default: no drift, rudder amidships, ``n0``): (known inputs (N, 7), solution (N, 5))."""
+    m = course.size
+    cn, ce = _current(model, env)
+    g = ground_velocity(course, speed, cn, ce)
+    w_n, w_e = (g[:, 0] - cn) / speed, (g[:, 1] - ce) / speed  # unit flow direction through the water
+    distance = model.trawl.initial_distance(speed, env[:, ENV_IDX["pull"]]) if model.trawl else np.zeros(m)
+    flow = np.arctan2(w_e, w_n)
+    start = np.column_stack([flow, np.zeros(m), n0]) if guess is None else guess + np.column_stack([flow, 0 * flow, 0 * flow])
+    known = np.column_stack([g[:, 0], g[:, 1], -distance * w_n, -distance * w_e, start])
+    return known, _compiled(model)(np.ascontiguousarray(known), np.zeros((m, 1)), env)
+
+
+SPEED_SEARCH_STEPS = 12  # bisections of the speed bracket: 2^-12 of it, under 1 mm/s
+SPEED_BRACKET = (0.3, 1.6)  # the speed search looks within these multiples of the wanted speed
+ACROSS_MARGIN = 1.05  # and no slower than this multiple of the current across the course
+
+
+def settle(model: ShipModel, course: np.ndarray, speed: float, env: np.ndarray,
+           rpm_range: tuple[float, float] | None = None, torque_limit: float | None = None) -> Trim:
+    """The settled state (module docstring) of ships on ``course`` (N,) rad in ``env`` (N, len(ENVIRONMENT), the mean
+    weather), at ``speed`` m/s through the water where they can hold it.
+
+    ``rpm_range``: (low, high) rev/s allowed, default (0, n_max); ``torque_limit``: the largest Q / Q_rated allowed,
+    default none. Where the balance at ``speed`` needs a propeller rate above the range or a torque above the limit,
+    the ship settles at the highest speed that keeps within them (against the weather); where it needs a rate below
+    the range, at the lowest speed the lowest rate gives (before the weather). With the current as a load
+    (ModelOptions.current = 'load') the water is at rest in the kinematics and the current acts as a force."""
+    course = np.asarray(course, dtype=np.float64).reshape(-1)
+    env = np.ascontiguousarray(env, dtype=np.float64)
+    m = course.size
+    if env.shape != (m, len(ENVIRONMENT)):
+        raise ValueError(f"env must have shape ({m}, {len(ENVIRONMENT)}), got {env.shape}")
+    if not (math.isfinite(speed) and speed > 0):
+        raise ValueError(f"speed must be a positive number of m/s, got {speed!r}")
+    lo, hi = rpm_range if rpm_range is not None else (0.0, model.limits.n_max)
+    limit = math.inf if torque_limit is None else float(torque_limit)
+    n0 = np.full(m, 0.5 * (lo + hi))
+    speeds = np.full(m, float(speed))
+    known, z = _solve_at(model, course, speeds, env, n0)
+
+    def too_fast(z):  # more rpm or torque than allowed
+        return (z[:, 2] > hi) | (z[:, 4] > limit)
+
+    def too_slow(z):  # less rpm than allowed
+        return z[:, 2] < lo
+
+    def balanced(z):  # converged within the rudder's reach
+        return np.isfinite(z).all(axis=1) & (z[:, 3] <= RESIDUAL_TOLERANCE) & (np.abs(z[:, 1]) <= model.limits.rudder_max)
+
+    for wrong, bracket in ((too_fast, (SPEED_BRACKET[0], 1.0)), (too_slow, (1.0, SPEED_BRACKET[1]))):
+        ships = np.flatnonzero(wrong(z) & np.isfinite(z).all(axis=1))
+        if ships.size == 0:
+            continue
+        faster = wrong is too_slow  # the acceptable end of the bracket: the fast end before the weather
+        a, b = np.full(ships.size, bracket[0] * speed), np.full(ships.size, bracket[1] * speed)
+        if not faster:  # the slowest speed tried still makes way across the current
+            a = np.maximum(a, np.fmin(ACROSS_MARGIN * np.abs(current_across(course[ships], *_current(model, env[ships]))),
+                                      0.999 * speed))
+        good_k, good_z, good_v = known[ships].copy(), z[ships].copy(), speeds[ships].copy()
+        found = np.zeros(ships.size, dtype=bool)
+        for _ in range(SPEED_SEARCH_STEPS):
+            mid = 0.5 * (a + b)
+            guess = np.column_stack([good_z[:, 0] - _flow(model, good_k, env[ships]), good_z[:, 1], good_z[:, 2]])
+            k_mid, z_mid = _solve_at(model, course[ships], mid, env[ships], n0[ships], guess)
+            ok = ~wrong(z_mid) & balanced(z_mid)
+            if faster:  # the smallest acceptable speed: ok -> look slower
+                a, b = np.where(ok, a, mid), np.where(ok, mid, b)
+            else:  # the largest acceptable speed: ok -> look faster
+                a, b = np.where(ok, mid, a), np.where(ok, b, mid)
+            good_k[ok], good_z[ok], good_v[ok] = k_mid[ok], z_mid[ok], mid[ok]
+            found |= ok
+        known[ships[found]], z[ships[found]], speeds[ships[found]] = good_k[found], good_z[found], good_v[found]
+    return _trim(model, known, z, speeds, lo, hi, limit, env)
+
+
+def _trim(model: ShipModel, known: np.ndarray, z: np.ndarray, speeds: np.ndarray, lo: float, hi: float, limit: float,
+          env: np.ndarray) -> Trim:
+    """The Trim of the compiled solutions: the states, with the actuators clamped to their limits where unsettled."""
+    m = z.shape[0]
+    psi, delta, n, residual, torque = z.T
+    finite = np.isfinite(z).all(axis=1)
+    settled = (finite & (residual <= RESIDUAL_TOLERANCE) & (np.abs(delta) <= model.limits.rudder_max)
+               & (n >= lo * (1 - 1e-9)) & (n <= hi * (1 + 1e-9)) & (torque <= limit * (1 + 1e-9)))
+    flow = _flow(model, known, env)
+    psi = np.where(finite, psi, flow)
+    delta = np.clip(np.where(finite, delta, 0.0), -model.limits.rudder_max, model.limits.rudder_max)
+    n = np.clip(np.where(finite, n, known[:, 6]), lo, hi)
+    state = np.zeros((m, len(STATE)))
+    c, sn = np.cos(psi), np.sin(psi)
+    g_n, g_e = known[:, 0], known[:, 1]
+    state[:, IDX["psi"]], state[:, IDX["delta"]] = psi, delta
+    for name in ("n", "n_ref", "n_2"):
+        state[:, IDX[name]] = n
+    state[:, IDX["u"]] = g_n * c + g_e * sn
+    state[:, IDX["v"]] = -g_n * sn + g_e * c
+    if model.trawl is not None:
+        tx, ty = model.trawl.tow_point(np, 0.0, 0.0, psi)
+        state[:, IDX["gear_x"]], state[:, IDX["gear_y"]] = tx + known[:, 2], ty + known[:, 3]
+        if "gear_vx" in model.trawl.states:  # a gear with inertia moves with the ship
+            state[:, IDX["gear_vx"]], state[:, IDX["gear_vy"]] = g_n, g_e
+    state = model.balance_governor(state, env)
+    drift = np.degrees(np.angle(np.exp(1j * (psi - flow))))
+    return Trim(state, settled, np.where(finite, residual, math.inf), drift, speeds, np.where(finite, torque, math.nan))
