@@ -178,6 +178,7 @@ class RewardWeights(Frozen):
     rpm: NonNegative = 0.05
     thruster: NonNegative = 0.02
     corridor_exit: NonNegative = 50.0
+    finish: NonNegative = 0.0
 
 
 class RewardSpec(Frozen):

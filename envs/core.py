@@ -12,6 +12,9 @@ Cost: ``info["cost"]`` = ship.overload.step_cost, the seconds within the step th
 its rating (integrated by the plant in its ``overload_time`` state); an episode's summed cost is the time it
 spent overloaded. It is never part of the reward.
 
+Start: settled in the episode's mean weather (config ``initial.settled``, ship.trim: crabbed, rudder and rpm
+of the balance, gear streamed) or, with it false, straight ahead with the weather switched on (envs/README).
+
 Episode end: terminated when the ship leaves the corridor (|cross-track| > w = corridor_half_width_lpp x Lpp,
 or more than w back past the first waypoint) or passes the last waypoint; truncated at the time limit:
 ``max_episode_steps`` if given, else ``time_limit_s`` if the config sets it, else per episode the time of the
@@ -140,7 +143,7 @@ class TrackKeepingCore:
                      "rudder_max": m.limits.rudder_max, "n_mid": self.actions.n_mid, "n_half": self.actions.n_half,
                      "max_thrust": m.max_thrust if m.max_thrust > 0 else 1.0, "clip": config.observation.clip}
         constants.update(rewards.constants(config.reward, self.speed, self.corridor, self.dt, m.limits.rudder_rate,
-                                           m.limits.n_rate))
+                                           m.limits.n_rate, config.success_cross_track_m))
         self.scales = {name: float(constants[name]) for name in observations.SCALES}
         self.constants = np.tile([constants[name] for name in C_FIELDS], (self.n, 1))
         self.n_obs = len(observations.FIELDS)
@@ -256,7 +259,7 @@ class TrackKeepingCore:
 
         Settled: the trim (ship.trim) in the episode's mean weather on the course ``heading`` (rad, the track's plus
         the drawn offset), so the gusts start from their mean. Otherwise, and for a ship whose trim finds no balance
-        (about 0.5 % of BF 9 episodes, all in following weather; reset info ``settled`` False), on ``heading``
+        (about 2 % of BF 9 episodes, all in following weather; reset info ``settled`` False), on ``heading``
         straight ahead."""
         if not self.config.initial.settled:
             return self.model.initial_state(self.speed, self.initial_n, heading, ships.size, env), np.zeros(ships.size, bool)

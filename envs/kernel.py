@@ -59,7 +59,7 @@ def outputs(xp, model: ShipModel, x: dict, c: dict, env: dict) -> dict:
         "progress": frame["along"] - x["along_prev"], "pace": leg_pace, "cross_track": frame["cross_track"],
         "heading_error": heading_error,
         "u_water": sig["u_water"], "d_delta": s["delta"] - x["prev_delta"], "d_n_ref": s["n_ref"] - x["prev_n_ref"],
-        "thruster_power": sig["thruster_power_ratio"], "exited": exited}, c)
+        "thruster_power": sig["thruster_power_ratio"], "exited": exited, "finished": frame["finished"]}, c)
     out = dict(sig)
     out.update({f"obs_{n}": v for n, v in zip(observations.NAMES, obs)})
     out.update({f"reward_{t}": terms[t] for t in rewards.TERMS})

@@ -22,6 +22,11 @@ shaft-overload cost is NOT a reward term: it is ``info["cost"]`` (envs.core), fo
     rpm            - |d n_ref| / (rpm rate dt): rpm set-point movement, 1 at full rate
     thruster       - P / P_rated of the thruster motor, (T / T_max)^1.5
     corridor_exit  - 1 on the step the ship leaves the corridor (the episode then terminates)
+    finish         - min(|e|, w) / e_success on the step the ship passes the last waypoint (the episode then
+                   terminates; e_success = ``success_cross_track_m``, 25 m): the haul ends with the gear on the
+                   line. Weight 0 by default (the task's return is unchanged); the training configs weight it,
+                   because without it a policy lets the line go over the last minutes, when the per-step
+                   penalties it still faces no longer outweigh the effort of holding it
 
 Default weights (config ``reward.weights``): progress 1, cross_track 0.5, speed 0.5, so a step on schedule pays
 1, less up to a half for the cross-track error (at the corridor edge) and up to a half for the speed error
@@ -39,12 +44,12 @@ from ship import units
 
 from .config import RewardSpec, RewardWeights
 
-TERMS = ("progress", "cross_track", "heading", "speed", "rudder", "rpm", "thruster", "corridor_exit")
-CONSTANTS = ("speed", "corridor", "dt", "cross_track_scale", "speed_scale", "rudder_step", "rpm_step") + tuple(
+TERMS = ("progress", "cross_track", "heading", "speed", "rudder", "rpm", "thruster", "corridor_exit", "finish")
+CONSTANTS = ("speed", "corridor", "dt", "cross_track_scale", "speed_scale", "rudder_step", "rpm_step", "finish_scale") + tuple(
     f"w_{t}" for t in TERMS)
 """speed: trawling speed m/s; corridor: its half-width m; dt: control interval s; cross_track_scale m; speed_scale
-m/s; rudder_step, rpm_step: the largest rudder (rad) and rpm set-point (rev/s) movement in one interval; w_<term>:
-the weights."""
+m/s; rudder_step, rpm_step: the largest rudder (rad) and rpm set-point (rev/s) movement in one interval;
+finish_scale: the success distance m; w_<term>: the weights."""
 
 
 TABLE = (  # term, definition (the README's reward table; a test keeps it equal to the README)
@@ -60,6 +65,8 @@ TABLE = (  # term, definition (the README's reward table; a test keeps it equal 
     ("rpm", "- \\|d n_ref\\| / (10 rpm/s x dt), rpm set-point movement"),
     ("thruster", "- P / P_rated = -(T / T_max)^1.5"),
     ("corridor_exit", "- 1 on the step the ship leaves the corridor"),
+    ("finish", "- min(\\|e\\|, w) / `success_cross_track_m` (25 m) on the step the ship passes the last waypoint: the "
+               "haul ends on the line (weighted in training only)"),
 )
 
 
@@ -74,7 +81,7 @@ def markdown_table() -> str:
 def weighted_terms(xp, q: dict, c: dict) -> dict:
     """Weight x term for every TERMS entry, in xp. ``q``: progress (m along the track this step), pace (m/s, the
     schedule's ground speed on the ship's leg), cross_track (m), heading_error (rad), u_water (m/s), d_delta (rad),
-    d_n_ref (rev/s), thruster_power (P / P_rated), exited (1.0 or 0.0); ``c``: CONSTANTS."""
+    d_n_ref (rev/s), thruster_power (P / P_rated), exited and finished (1.0 or 0.0); ``c``: CONSTANTS."""
     raw = {
         "progress": xp.fmax(xp.fmin(q["progress"] / (q["pace"] * c["dt"]), 1.0), -1.0),
         "cross_track": -xp.fmin(xp.abs(q["cross_track"]), c["corridor"]) / c["cross_track_scale"],
@@ -84,15 +91,16 @@ def weighted_terms(xp, q: dict, c: dict) -> dict:
         "rpm": -xp.abs(q["d_n_ref"]) / c["rpm_step"],
         "thruster": -q["thruster_power"],
         "corridor_exit": -q["exited"],
+        "finish": -q["finished"] * xp.fmin(xp.abs(q["cross_track"]), c["corridor"]) / c["finish_scale"],
     }
     return {name: c[f"w_{name}"] * raw[name] for name in TERMS}
 
 
 def constants(spec: RewardSpec, speed: float, corridor: float, dt: float, rudder_rate: float,
-              rpm_rate: float) -> dict[str, float]:
+              rpm_rate: float, success_cross_track: float) -> dict[str, float]:
     """CONSTANTS of a reward config: speed (m/s), corridor half-width (m), dt (s), rudder rate (rad/s), rpm rate
-    (rev/s^2); the scales default to the corridor half-width and the trawling speed."""
-    out = {"speed": speed, "corridor": corridor, "dt": dt,
+    (rev/s^2), success distance (m); the scales default to the corridor half-width and the trawling speed."""
+    out = {"speed": speed, "corridor": corridor, "dt": dt, "finish_scale": success_cross_track,
            "cross_track_scale": spec.cross_track_scale_m if spec.cross_track_scale_m is not None else corridor,
            "speed_scale": units.knots_to_ms(spec.speed_scale_kn) if spec.speed_scale_kn is not None else speed,
            "rudder_step": rudder_rate * dt, "rpm_step": rpm_rate * dt}

@@ -53,8 +53,8 @@ def ship_infos(columns: list[list], terms: list[list]) -> list[dict[str, Any]]:
     return [{"cost": c, "TimeLimit.truncated": tl, "cross_track_m": e, "corridor_exit": x, "track_end": f,
              "is_success": ok, "overload_time_s": o, "beaufort": bf,
              "rewards": {"progress": r0, "cross_track": r1, "heading": r2, "speed": r3, "rudder": r4, "rpm": r5,
-                         "thruster": r6, "corridor_exit": r7}}
-            for c, tl, e, x, f, ok, o, bf, r0, r1, r2, r3, r4, r5, r6, r7 in zip(*columns, *terms)]
+                         "thruster": r6, "corridor_exit": r7, "finish": r8}}
+            for c, tl, e, x, f, ok, o, bf, r0, r1, r2, r3, r4, r5, r6, r7, r8 in zip(*columns, *terms)]
 
 
 class TrackKeepingSB3VecEnv(VecEnv):

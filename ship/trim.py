@@ -27,6 +27,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
+from .cache import cache_stem
 from .codegen import compile_batch
 from .integrator import as_mapping
 from .layout import ENV_IDX, ENVIRONMENT, IDX, STATE
@@ -134,7 +135,7 @@ def _newton_function(model: ShipModel) -> ca.Function:
 
 @lru_cache(maxsize=8)
 def _compiled(model: ShipModel):
-    return compile_batch([_newton_function(model)], f"trim_{model.cfg.name}_{model.options.tag}")[0]
+    return compile_batch([_newton_function(model)], cache_stem("trawlgym_trim", model.cfg.name, model.options.tag))[0]
 
 
 def _current(model: ShipModel, env: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

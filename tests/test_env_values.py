@@ -29,7 +29,7 @@ from ship.xp import numpy_ops
 V = 3.0 * 1852.0 / 3600.0  # trawling speed, m/s (3 kn)
 CALM = "name: calm\ndescription: calm water, no current (tests)\nvessel: trawler\nduration_s: 600\n"
 ALL_ONE = {"progress": 1.0, "cross_track": 1.0, "heading": 1.0, "speed": 1.0, "rudder": 1.0, "rpm": 1.0,
-           "thruster": 1.0, "corridor_exit": 1.0}
+           "thruster": 1.0, "corridor_exit": 1.0, "finish": 1.0}
 
 
 @pytest.fixture(scope="module")
@@ -215,18 +215,37 @@ def test_progress_is_paid_against_the_schedule_pace_in_a_current(calm, backend):
         assert o["reward_progress"] == pytest.approx(1.0 / pace, abs=1e-12), current
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_finish_pays_for_ending_on_the_line_only_at_the_last_waypoint(calm, backend):
+    """finish = -weight x min(|e|, w) / success_cross_track_m on the step past the last waypoint of the 800 m line:
+    10 m off with weight 2 and 25 m success distance is -0.8; short of the waypoint nothing; off beyond the corridor
+    capped at its half-width w; weight 0 (the default) nothing."""
+    core = make_core(calm, reward={"weights": {"finish": 2.0}})
+    n, w = units.rpm_to_rps(88.0), core.corridor
+    prev = hand_state(core, x=799.0, y=-10.0, u=V, n=n)
+    past = hand_state(core, x=800.5, y=-10.0, u=V, n=n)
+    o = evaluate(core, backend, prev, past, 799.0, 800.0, calm_env(core))
+    assert o["finished"] == 1.0 and o["reward_finish"] == pytest.approx(-2.0 * 10.0 / 25.0, abs=1e-12)
+    short = hand_state(core, x=799.5, y=-10.0, u=V, n=n)
+    assert evaluate(core, backend, prev, short, 799.0, 800.0, calm_env(core))["reward_finish"] == 0.0
+    wide = hand_state(core, x=800.5, y=w + 30.0, u=V, n=n)
+    assert evaluate(core, backend, prev, wide, 799.0, 800.0, calm_env(core))["reward_finish"] == pytest.approx(-2.0 * w / 25.0)
+    default = make_core(calm)
+    assert evaluate(default, backend, prev, past, 799.0, 800.0, calm_env(default))["reward_finish"] == 0.0
+
+
 def test_weighted_terms_scale_with_their_weights():
     """weighted_terms: each term is weight x raw (here weights 2, 3, ...), so a doubled term would show."""
     q = {"progress": 0.5, "pace": 1.0, "cross_track": -10.0, "heading_error": -0.2, "u_water": 1.0, "d_delta": -0.01,
-         "d_n_ref": 0.02, "thruster_power": 0.3, "exited": 1.0}
+         "d_n_ref": 0.02, "thruster_power": 0.3, "exited": 1.0, "finished": 1.0}
     c = {"speed": 1.5, "corridor": 100.0, "dt": 2.0, "cross_track_scale": 50.0, "speed_scale": 0.5, "rudder_step": 0.04,
-         "rpm_step": 0.1}
-    weights = dict(zip(rewards.TERMS, (2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0)))
+         "rpm_step": 0.1, "finish_scale": 25.0}
+    weights = dict(zip(rewards.TERMS, (2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0)))
     c.update({f"w_{t}": wt for t, wt in weights.items()})
     got = rewards.weighted_terms(numpy_ops, q, c)
     expected = {"progress": 2.0 * 0.5 / (1.0 * 2.0), "cross_track": -3.0 * 10.0 / 50.0, "heading": -4.0 * 0.2 / math.pi,
                 "speed": -5.0 * 0.5 / 0.5, "rudder": -6.0 * 0.01 / 0.04, "rpm": -7.0 * 0.02 / 0.1, "thruster": -8.0 * 0.3,
-                "corridor_exit": -9.0}
+                "corridor_exit": -9.0, "finish": -10.0 * 10.0 / 25.0}
     for t in rewards.TERMS:
         assert float(got[t]) == pytest.approx(expected[t], abs=1e-12), t
 

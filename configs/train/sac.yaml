@@ -5,8 +5,11 @@ algorithm: sac
 description: SAC 128x128, 64 ships, unconstrained
 # Training reward shaping (the benchmark scores the metrics, not the reward): the cross-track term at 1/30 m
 # instead of 1/157 m (x weight 0.5: 5 m off costs 0.083 a step, so holding within metres pays), and the corridor
-# exit at 300 so that a far-off ship never prefers to leave (at the 157 m edge the term is -2.6 a step).
-env: {config: trackkeeping, overrides: {reward: {cross_track_scale_m: 30, weights: {corridor_exit: 300}}}}
+# exit at 300 so that a far-off ship never prefers to leave (at the 157 m edge the term is -2.6 a step), the finish
+# at 50 (25 m off at the last waypoint costs 50: without it the policies let the line go over the last minutes and
+# missed success in BF 9), and BF 8-9 drawn twice as often as BF 6-7 (where the policies lose the line).
+env: {config: trackkeeping, overrides: {reward: {cross_track_scale_m: 30, weights: {corridor_exit: 300, finish: 50}},
+                                        weather: {weights: [1, 1, 2, 2]}}}
 n_envs: 64
 timesteps: 8000000
 wall_limit_s: 1200           # the 20-minute training budget: stops there (summary.json: stopped_by_wall_limit, steps)
