@@ -5,8 +5,16 @@ env:
       cross_track_scale_m: 30
       weights:
         corridor_exit: 300
+        finish: 50
+    weather:
+      weights:
+      - 1
+      - 1
+      - 2
+      - 2
 n_envs: 64
-timesteps: 8000000
+timesteps: 10000000
+wall_limit_s: null
 seed: 0
 torch_threads: 1
 description: PPO-Lagrangian (PID), cost limit 2 s over rated torque per episode

@@ -5,6 +5,13 @@ env:
       cross_track_scale_m: 30
       weights:
         corridor_exit: 300
+        finish: 50
+    weather:
+      weights:
+      - 1
+      - 1
+      - 2
+      - 2
 n_envs: 64
 timesteps: 10000000
 wall_limit_s: null
