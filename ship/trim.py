@@ -30,12 +30,11 @@ import numpy as np
 from .cache import cache_stem
 from .codegen import compile_batch
 from .integrator import as_mapping
-from .layout import ENV_IDX, ENVIRONMENT, IDX, STATE
+from .layout import ENV_IDX, ENVIRONMENT, STATE
 from .model import ShipModel
 from .overload import torque_ratio
-from .xp import casadi_ops
+from .xp import casadi_ops, numpy_ops, wrap_angle
 
-UNKNOWNS = ("psi", "delta", "n")
 NEWTON_ITERATIONS = 40
 MAX_STEP = (0.08, 0.08, 0.15)  # rad, rad, rev/s: the largest change of an unknown in the first Newton iteration
 STEP_DECAY = 0.94  # and in iteration k, MAX_STEP x STEP_DECAY^k
@@ -81,21 +80,28 @@ def ground_velocity(course: np.ndarray, speed, current_north: np.ndarray, curren
     return np.column_stack([s * t_n, s * t_e])
 
 
+def _trim_state(xp, model: ShipModel, psi, delta, n, k: dict) -> dict:
+    """The STATE (by name, in xp) of a ship at the origin heading ``psi`` with rudder ``delta`` and rate ``n``, moving
+    with the ground velocity of ``k`` (_KNOWN by name) and its gear streamed at the offset of ``k``."""
+    c, sn = xp.cos(psi), xp.sin(psi)
+    s = {name: 0.0 * psi for name in STATE}
+    s.update(psi=psi, delta=delta + 0.0 * psi, n=n + 0.0 * psi, n_ref=n + 0.0 * psi, n_2=n + 0.0 * psi,
+             u=k["g_north"] * c + k["g_east"] * sn, v=-k["g_north"] * sn + k["g_east"] * c)
+    if model.trawl is not None:
+        tx, ty = model.trawl.tow_point(xp, 0.0, 0.0, psi)
+        s.update(gear_x=tx + k["gear_dn"], gear_y=ty + k["gear_de"])
+        if "gear_vx" in model.trawl.states:  # a gear with inertia moves with the ship
+            s.update(gear_vx=k["g_north"] + 0.0 * psi, gear_vy=k["g_east"] + 0.0 * psi)
+    return s
+
+
 def _residual_function(model: ShipModel) -> ca.Function:
-    """(z = (psi, delta, n), known, p) -> (residual (3,), Jacobian (3, 3)) of the trim equations."""
+    """(z = (psi, delta, n), known, p) -> (residual (3,), Jacobian (3, 3), Q / Q_rated) of the trim equations."""
     z = ca.SX.sym("z", 3)
-    k = as_mapping(_KNOWN, ca.vertsplit(ca.SX.sym("k", len(_KNOWN))))
-    known = ca.vertcat(*k.values())
+    known = ca.SX.sym("k", len(_KNOWN))
     p = ca.SX.sym("p", len(ENVIRONMENT))
     psi, delta, n = ca.vertsplit(z)
-    c, sn = ca.cos(psi), ca.sin(psi)
-    s = {name: 0.0 * psi for name in STATE}
-    s.update(psi=psi, delta=delta, n=n, n_ref=n, n_2=n,
-             u=k["g_north"] * c + k["g_east"] * sn, v=-k["g_north"] * sn + k["g_east"] * c,
-             gear_vx=k["g_north"] + 0.0 * psi, gear_vy=k["g_east"] + 0.0 * psi)
-    if model.trawl is not None:
-        tx, ty = model.trawl.tow_point(casadi_ops, 0.0, 0.0, psi)
-        s.update(gear_x=tx + k["gear_dn"], gear_y=ty + k["gear_de"])
+    s = _trim_state(casadi_ops, model, psi, delta, n, as_mapping(_KNOWN, ca.vertsplit(known)))
     d = model.derivatives(casadi_ops, s, as_mapping(ENVIRONMENT, ca.vertsplit(p)))
     residual = ca.vertcat(d["u"], d["v"], d["r"] * model.lpp)
     torque = torque_ratio(model, model.forces(casadi_ops, s, as_mapping(ENVIRONMENT, ca.vertsplit(p))), psi)
@@ -200,9 +206,6 @@ def settle(model: ShipModel, course: np.ndarray, speed: float, env: np.ndarray,
     def too_slow(z):  # less rpm than allowed
         return z[:, 2] < lo
 
-    def balanced(z):  # converged within the rudder's reach
-        return np.isfinite(z).all(axis=1) & (z[:, 3] <= RESIDUAL_TOLERANCE) & (np.abs(z[:, 1]) <= model.limits.rudder_max)
-
     for wrong, bracket in ((too_fast, (SPEED_BRACKET[0], 1.0)), (too_slow, (1.0, SPEED_BRACKET[1]))):
         ships = np.flatnonzero(wrong(z) & np.isfinite(z).all(axis=1))
         if ships.size == 0:
@@ -218,7 +221,7 @@ def settle(model: ShipModel, course: np.ndarray, speed: float, env: np.ndarray,
             mid = 0.5 * (a + b)
             guess = np.column_stack([good_z[:, 0] - _flow(model, good_k, env[ships]), good_z[:, 1], good_z[:, 2]])
             k_mid, z_mid = _solve_at(model, course[ships], mid, env[ships], n0[ships], guess)
-            ok = ~wrong(z_mid) & balanced(z_mid)
+            ok = ~wrong(z_mid) & _balanced(model, z_mid)
             if faster:  # the smallest acceptable speed: ok -> look slower
                 a, b = np.where(ok, a, mid), np.where(ok, mid, b)
             else:  # the largest acceptable speed: ok -> look faster
@@ -229,31 +232,22 @@ def settle(model: ShipModel, course: np.ndarray, speed: float, env: np.ndarray,
     return _trim(model, known, z, speeds, lo, hi, limit, env)
 
 
+def _balanced(model: ShipModel, z: np.ndarray) -> np.ndarray:
+    """Compiled solutions (N, 5) that converged within the rudder's reach."""
+    return np.isfinite(z).all(axis=1) & (z[:, 3] <= RESIDUAL_TOLERANCE) & (np.abs(z[:, 1]) <= model.limits.rudder_max)
+
+
 def _trim(model: ShipModel, known: np.ndarray, z: np.ndarray, speeds: np.ndarray, lo: float, hi: float, limit: float,
           env: np.ndarray) -> Trim:
     """The Trim of the compiled solutions: the states, with the actuators clamped to their limits where unsettled."""
-    m = z.shape[0]
     psi, delta, n, residual, torque = z.T
     finite = np.isfinite(z).all(axis=1)
-    settled = (finite & (residual <= RESIDUAL_TOLERANCE) & (np.abs(delta) <= model.limits.rudder_max)
-               & (n >= lo * (1 - 1e-9)) & (n <= hi * (1 + 1e-9)) & (torque <= limit * (1 + 1e-9)))
+    settled = (_balanced(model, z) & (n >= lo * (1 - 1e-9)) & (n <= hi * (1 + 1e-9)) & (torque <= limit * (1 + 1e-9)))
     flow = _flow(model, known, env)
     psi = np.where(finite, psi, flow)
     delta = np.clip(np.where(finite, delta, 0.0), -model.limits.rudder_max, model.limits.rudder_max)
     n = np.clip(np.where(finite, n, known[:, 6]), lo, hi)
-    state = np.zeros((m, len(STATE)))
-    c, sn = np.cos(psi), np.sin(psi)
-    g_n, g_e = known[:, 0], known[:, 1]
-    state[:, IDX["psi"]], state[:, IDX["delta"]] = psi, delta
-    for name in ("n", "n_ref", "n_2"):
-        state[:, IDX[name]] = n
-    state[:, IDX["u"]] = g_n * c + g_e * sn
-    state[:, IDX["v"]] = -g_n * sn + g_e * c
-    if model.trawl is not None:
-        tx, ty = model.trawl.tow_point(np, 0.0, 0.0, psi)
-        state[:, IDX["gear_x"]], state[:, IDX["gear_y"]] = tx + known[:, 2], ty + known[:, 3]
-        if "gear_vx" in model.trawl.states:  # a gear with inertia moves with the ship
-            state[:, IDX["gear_vx"]], state[:, IDX["gear_vy"]] = g_n, g_e
-    state = model.balance_governor(state, env)
-    drift = np.degrees(np.angle(np.exp(1j * (psi - flow))))
+    s = _trim_state(numpy_ops, model, psi, delta, n, as_mapping(_KNOWN, list(known.T)))
+    state = model.balance_governor(np.column_stack([s[name] for name in STATE]), env)
+    drift = np.degrees(wrap_angle(numpy_ops, psi - flow))
     return Trim(state, settled, np.where(finite, residual, math.inf), drift, speeds, np.where(finite, torque, math.nan))
