@@ -37,7 +37,18 @@ def iqm(x: np.ndarray, axis: int = -1) -> np.ndarray:
 def stratified_bootstrap(strata: Sequence[np.ndarray], statistic: Callable[..., np.ndarray] = mean, reps: int = 2000,
                          confidence: float = 0.95, seed: int = 0) -> tuple[float, float, float]:
     """(point estimate, low, high) of ``statistic`` over all values of ``strata`` (one 1-D array per case), with a
-    ``confidence`` percentile interval from ``reps`` replicates that resample within each stratum."""
+    ``confidence`` percentile interval from ``reps`` replicates that resample within each stratum.
+
+    The point is ``statistic`` of all values pooled: for the mean, each episode weighs the same, so a stratum weighs
+    its share n_h / N (the stratified mean with proportional weights). The replicates' spread is the plug-in one:
+    for the mean, sd* = sqrt(sum_h (n_h/N)^2 s_h^2 / n_h) with s_h^2 the stratum variance with divisor n_h (not
+    n_h - 1), so the interval is about point +- z sd*. With few episodes per stratum it covers less often than
+    ``confidence`` (tests/test_stats_values.py: about 0.76 at a nominal 0.95 for 4 strata of 2 episodes, 0.92 for
+    4 of 8; the nominal level at large strata).
+
+    Degenerate inputs: empty strata are left out; no values at all gives (nan, nan, nan); with ``mean``, NaN
+    values are ignored (all NaN: nan); a single value, or strata of constant values, give low = point = high.
+    ``confidence`` outside (0, 1) or ``reps`` < 1 raise ValueError."""
     if not 0 < confidence < 1:
         raise ValueError(f"confidence must be in (0, 1), got {confidence}")
     if reps < 1:
