@@ -4,11 +4,15 @@ Window: the RMS and max cross-track error and the RMS speed error use the sample
 minute is the approach from the initial offset); an episode that ended before settle_s uses all its samples.
 Everything else covers the whole episode.
 
-The episode starts with the ship on the track's heading at 3 kn and the weather switched on at t = 0, so in beam
-weather the ship is set off the line before it has found its crab angle: every controller, the unconstrained MPC
-included, is 25-30 m off at the peak of this start transient in BF 6 and 95-140 m in BF 9, 100-250 s into the
-episode. ``rms_cross_track_steady_m`` is the RMS after ``steady_s`` (default 300 s), the track keeping once that
-transient is over; ``rms_cross_track_m`` keeps it in.
+The episode starts *settled* (the task's default, envs/README.md "Episodes", ship/trim.py): the ship has been
+trawling for a while, crabbed into its mean weather with the rudder and rpm of the balance and the gear streamed,
+up to 20 m off the line and 10 deg off its course, so there is no start transient beyond that approach:
+``rms_cross_track_m`` and ``rms_cross_track_steady_m`` differ by 1.5 m at most on the default suite (README).
+``rms_cross_track_steady_m`` is the RMS after ``steady_s`` (default 300 s). It matters with the unsettled start
+(``initial.settled: false``, the paper presets): straight ahead, rudder amidships, the weather switched on at
+t = 0, which sets every controller 25-30 m (BF 6) to 95-140 m (BF 9) off the line from the beam before it has
+found its crab angle; there ``rms_cross_track_m`` keeps that transient in and the steady RMS leaves it out. A ship
+the trim finds no balance for (about 2 % of BF 9 episodes; reset info ``settled``) starts unsettled too.
 
     rms_cross_track_m        sqrt(mean(e^2)) over the window, e the cross-track error (m)
     rms_cross_track_steady_m sqrt(mean(e^2)) over t >= steady_s (all samples if the episode ended before) (m)
@@ -23,7 +27,9 @@ transient is over; ``rms_cross_track_m`` keeps it in.
     thruster_energy_MJ       sum of P / P_rated x P_rated x dt of the azimuth thruster (MJ)
     rudder_travel_deg        sum |delta_k - delta_(k-1)| of the rudder angle (deg), the start included
     return                   sum of rewards;  cost: = time_over_rated_s (s), named as the env names it
-    decision_ms_median/p99   compute time per decision and ship (ms), median and 99th percentile
+    decision_ms_median/p99   compute time per decision and ship *in the benchmark's batches* (ms), median and 99th
+                             percentile: the controller's own per-ship time (last_decision_s) or the batched act
+                             call / N (agents.runner; the one-ship figure is the runner's probe, agents.results)
     duration_s, clipped_actions (count over the episode)
 
 ``METRICS`` lists them with units and whether lower is better (for tables and plots).
@@ -58,8 +64,8 @@ METRICS: tuple[Metric, ...] = (
     Metric("rudder_travel_deg", "deg", "rudder travel", True),
     Metric("return", "-", "episode return", False),
     Metric("cost", "s", "episode cost", True),
-    Metric("decision_ms_median", "ms", "decision time, median", True),
-    Metric("decision_ms_p99", "ms", "decision time, p99", True),
+    Metric("decision_ms_median", "ms", "decision time per ship in a batch, median", True),
+    Metric("decision_ms_p99", "ms", "decision time per ship in a batch, p99", True),
     Metric("duration_s", "s", "episode duration", False),
     Metric("clipped_actions", "-", "clipped action components", True),
 )

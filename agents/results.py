@@ -1,8 +1,15 @@
 """Benchmark results: aggregates per controller and Beaufort number, the files in --out DIR, the printed table.
 
 Per controller and BF (the table's rows), every metric of agents.metrics as the mean over the episodes with a
-95 % stratified bootstrap interval over the cases (agents.stats); decision times as the median and 99th
-percentile over every decision of those episodes (not a mean of per-episode figures).
+95 % stratified bootstrap interval over the cases (agents.stats), the per-episode decision times aside. Decision
+times (ms) on two footings (agents.runner), wall-clock figures that no comparison of runs uses:
+
+    decision_ms_one_ship_median / _p99            one ship per act call: the controller's one-ship probe (the
+                                                  suite's first episode, agents.runner.probe_one_ship), per
+                                                  controller (the same on each of its rows); NaN without a probe
+    decision_one_ship_calls                       the probe's timed act calls
+    decision_ms_batched_per_ship_median / _p99    per ship in the benchmark's batches, over every decision of the
+                                                  row's episodes (not a mean of per-episode figures)
 
 A composite suite (agents.suite: one part per condition) is summarised per controller x condition x BF instead,
 and, if it names a reference condition, every row also carries ``<metric>_ref``: the same controller's mean in the
@@ -14,8 +21,8 @@ controller's block reads down from the reference.
 Files (``write``): episodes.csv / episodes.json (one row per controller x episode: case, scenario, BF,
 direction, seed and every metric; a composite adds the condition), summary.csv / summary.json (one row per
 controller x BF, or controller x condition x BF: n, and for every metric mean, ci_low, ci_high), controllers.json (per controller: act errors and their first messages,
-diagnostics such as failed solves, wall time, decision-time median and p99 over the whole suite; and the
-controllers left out with the reason), run.json (suite, resolved env config, command, machine),
+diagnostics such as failed solves, wall time, the decision times above (batched: over the whole suite) and the
+probe's error if one ended it; and the controllers left out with the reason), run.json (suite, resolved env config, command, machine),
 table.md (the printed table) and trajectories.npz (every episode's time series, keyed
 ``<controller>/<episode index>/<field>``).
 """
@@ -39,6 +46,10 @@ from .suite import Suite
 
 CONFIDENCE = 0.95
 REPS = 2000
+TIMING_METRICS = ("decision_ms_median", "decision_ms_p99")  # per-episode wall-clock metrics: not bootstrapped
+SUMMARY_METRICS = tuple(m for m in METRIC_NAMES if m not in TIMING_METRICS)
+TIMING_COLUMNS = ("decision_ms_one_ship_median", "decision_ms_one_ship_p99", "decision_one_ship_calls",
+                  "decision_ms_batched_per_ship_median", "decision_ms_batched_per_ship_p99")
 TABLE_METRICS = ("rms_cross_track_m", "rms_cross_track_steady_m", "max_cross_track_m", "rms_speed_error_m_s", "success", "time_over_rated_s",
                  "peak_torque_ratio", "thruster_energy_MJ", "return")
 
@@ -59,9 +70,10 @@ def _groups(run: ControllerRun) -> list[tuple[Optional[str], Optional[int]]]:
 
 def summarise(runs: Sequence[ControllerRun], reference: Optional[str] = None) -> list[dict[str, Any]]:
     """One row per controller x BF (a composite suite: controller x condition x BF): n episodes, every metric's
-    mean and CI, decision-time median/p99; with a ``reference`` condition, each metric's reference mean too."""
+    mean and CI, the decision times (TIMING_COLUMNS); with a ``reference`` condition, each metric's reference mean too."""
     rows = []
     for run in runs:
+        one_ship = one_ship_times(run)
         for condition, bf in _groups(run):
             chosen = [r for r in run.episodes if r.episode.beaufort == bf and r.episode.condition == condition]
             cases = list(dict.fromkeys(r.episode.case for r in chosen))
@@ -69,19 +81,30 @@ def summarise(runs: Sequence[ControllerRun], reference: Optional[str] = None) ->
             if condition is not None:
                 row["condition"] = condition
             row.update({"beaufort": bf_label(bf), "episodes": len(chosen), "cases": len(cases)})
-            for name in METRIC_NAMES:
+            for name in SUMMARY_METRICS:
                 strata = [np.array([r.metrics[name] for r in chosen if r.episode.case == c]) for c in cases]
                 point, low, high = stratified_bootstrap(strata, reps=REPS, confidence=CONFIDENCE)
                 row[name], row[f"{name}_ci_low"], row[f"{name}_ci_high"] = point, low, high
-            ms = 1e3 * np.concatenate([r.trajectory.decision_s for r in chosen])
-            row["decision_ms_median"] = float(np.median(ms))
-            row["decision_ms_p99"] = float(np.percentile(ms, 99))
-            for key in ("decision_ms_median", "decision_ms_p99"):
-                row[f"{key}_ci_low"] = row[f"{key}_ci_high"] = math.nan  # over decisions, not a mean over episodes
+            row.update(one_ship)
+            row.update(_median_p99(np.concatenate([r.trajectory.decision_s for r in chosen]), "decision_ms_batched_per_ship"))
             rows.append(row)
     if reference is not None:
         _add_reference(rows, reference)
     return rows
+
+
+def _median_p99(seconds: np.ndarray, prefix: str) -> dict[str, float]:
+    """{prefix_median, prefix_p99} in ms of decision times in s (NaN if there are none)."""
+    ms = 1e3 * np.asarray(seconds, dtype=np.float64)
+    if not ms.size:
+        return {f"{prefix}_median": math.nan, f"{prefix}_p99": math.nan}
+    return {f"{prefix}_median": float(np.median(ms)), f"{prefix}_p99": float(np.percentile(ms, 99))}
+
+
+def one_ship_times(run: ControllerRun) -> dict[str, float]:
+    """The one-ship probe's median and p99 (ms) and its number of timed calls."""
+    return {**_median_p99(run.one_ship_decision_s, "decision_ms_one_ship"),
+            "decision_one_ship_calls": int(np.size(run.one_ship_decision_s))}
 
 
 def _add_reference(rows: list[dict[str, Any]], reference: str) -> None:
@@ -93,16 +116,16 @@ def _add_reference(rows: list[dict[str, Any]], reference: str) -> None:
     for row in rows:
         ref = means.get((row["controller"], row["beaufort"]))
         row["reference"] = reference
-        for name in METRIC_NAMES:
+        for name in SUMMARY_METRICS:
             row[f"{name}_ref"] = ref[name] if ref is not None else math.nan
 
 
 def controller_report(run: ControllerRun) -> dict[str, Any]:
-    ms = 1e3 * np.concatenate(run.decision_s) if run.decision_s else np.zeros(0)
+    batched = np.concatenate(run.decision_s) if run.decision_s else np.zeros(0)
     return {"description": run.description, "episodes": len(run.episodes), "act_calls": run.act_calls,
             "act_errors": run.act_errors, "error_messages": list(run.messages), "diagnostics": dict(run.diagnostics),
-            "wall_s": run.wall_s, "decision_ms_median": float(np.median(ms)) if ms.size else math.nan,
-            "decision_ms_p99": float(np.percentile(ms, 99)) if ms.size else math.nan}
+            "wall_s": run.wall_s, **one_ship_times(run), "one_ship_error": run.one_ship_error,
+            **_median_p99(batched, "decision_ms_batched_per_ship")}
 
 
 def episode_rows(runs: Sequence[ControllerRun]) -> list[dict[str, Any]]:
@@ -144,12 +167,13 @@ def markdown_table(summary: Sequence[dict], reports: dict[str, dict]) -> str:
               "time_over_rated_s": 1, "peak_torque_ratio": 3, "thruster_energy_MJ": 1, "return": 0}
     composite = any("condition" in row for row in summary)
     head = (["controller"] + (["condition"] if composite else []) + ["BF", "n"] + [METRIC_LABELS[m] for m in TABLE_METRICS]
-            + ["decision ms median / p99", "act errors"])
+            + ["decision ms, one ship a call (median / p99)", "decision ms per ship in a batch (median / p99)", "act errors"])
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for row in summary:
         cells = [row["controller"]] + ([row["condition"]] if composite else []) + [row["beaufort"], str(row["episodes"])]
         cells += [_cell(row, m, digits[m]) for m in TABLE_METRICS]
-        cells.append(f"{row['decision_ms_median']:.3f} / {row['decision_ms_p99']:.3f}")
+        for key in ("decision_ms_one_ship", "decision_ms_batched_per_ship"):
+            cells.append(f"{_fmt(row[f'{key}_median'], 3)} / {_fmt(row[f'{key}_p99'], 3)}")
         cells.append(str(reports[row["controller"]]["act_errors"]))
         lines.append("| " + " | ".join(cells) + " |")
     references = {row["reference"] for row in summary if "reference" in row}

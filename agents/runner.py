@@ -13,13 +13,24 @@ agents.metrics.
 Nothing silent (DESIGN principle 6): an exception inside ``act``, or actions of the wrong shape or not finite,
 is counted per controller with its first messages; that step applies the previous actions (zeros at the
 start) and the evaluation goes on. A controller's own counters (``diagnostics()``) are collected per batch.
+
+Decision times, two figures per controller (neither enters any other metric, nor the determinism of a run):
+* per ship in a batch (``ControllerRun.decision_s``, each episode's per-step array; the per-episode metrics
+  ``decision_ms_median``/``_p99``): the controller's own per-ship time if it keeps ``last_decision_s`` (the MPC:
+  each ship's solve; a learned policy: the batched forward pass / N), else the wall time of the batched ``act``
+  call / N. A batched forward pass divided by the batch size is far below what one ship costs alone.
+* one ship per call (``ControllerRun.one_ship_decision_s``, ``probe_one_ship``): after the batches, the controller is
+  built afresh on a ``TrackKeepingVectorEnv(1)`` of the suite's first work unit's config and steps one ship
+  through the suite's first episode; the wall time of each of up to ``ONE_SHIP_CALLS`` ``act`` calls, the same
+  definition for every controller. The probe has its own env and controller: it changes nothing the batches
+  recorded (act calls, errors, diagnostics and wall_s are the batches' alone).
 """
 from __future__ import annotations
 
 import time
 import traceback
 from dataclasses import dataclass, field
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Optional, Sequence
 
 import numpy as np
 
@@ -32,6 +43,8 @@ from .registry import LoadedSpec, load_spec, make
 from .suite import Episode, Suite
 
 MAX_MESSAGES = 5
+ONE_SHIP_CALLS = 200  # act calls of the one-ship probe (fewer if the episode ends first); 200 keeps the first
+# call (an MPC's cold start) at 0.5 %, below the p99's 1 %
 
 
 @dataclass
@@ -55,8 +68,10 @@ class ControllerRun:
     act_calls: int = 0
     messages: list[str] = field(default_factory=list)
     diagnostics: dict[str, float] = field(default_factory=dict)
-    decision_s: list[np.ndarray] = field(default_factory=list)  # per episode, per step
-    wall_s: float = 0.0
+    decision_s: list[np.ndarray] = field(default_factory=list)  # per episode, per step: s per ship in a batch
+    wall_s: float = 0.0  # the batches (not the one-ship probe)
+    one_ship_decision_s: np.ndarray = field(default_factory=lambda: np.zeros(0))  # the probe's act calls (s); empty: no probe
+    one_ship_error: Optional[str] = None  # the exception that ended the probe early, if any
 
     def note(self, message: str) -> None:
         self.act_errors += 1
@@ -163,14 +178,52 @@ def _run_batch(loaded: LoadedSpec, suite: Suite, batch: Sequence[Episode], run: 
         run.decision_s.append(r["decision_s"])
 
 
-def run_controller(name: str, suite: Suite, on_done: Callable[[int], None] = lambda k: None) -> ControllerRun:
-    """Run the controller ``name`` (configs/agents name or YAML path) over every episode of ``suite``."""
+def probe_one_ship(loaded: LoadedSpec, suite: Suite, calls: int = ONE_SHIP_CALLS) -> tuple[np.ndarray, Optional[str]]:
+    """Decision time with one ship per call: the wall time (s) of each of up to ``calls`` ``act`` calls of the
+    controller built afresh on a ``TrackKeepingVectorEnv(1)`` of the suite's first work unit's env config, the ship
+    stepping the suite's first episode (its seed and weather; fewer calls if that episode ends first). Returns the
+    times and the message of an exception that ended the probe (None if none); a call that raised is not timed."""
+    part, batch = suite.batches()[0]
+    episode = batch[0]
+    venv = TrackKeepingVectorEnv(1, config=part.env_config)
+    ctx = ControllerContext.from_env(venv)
+    controller = make(loaded, ctx)
+    obs, _ = venv.reset(seed=[episode.seed], options={"weather": [episode.weather]})
+    controller.reset(1, [episode.seed])
+    info = reset_instruments(venv)
+    times: list[float] = []
+    error = None
+    for _ in range(calls):
+        t0 = time.perf_counter()
+        try:
+            actions = controller.act(obs, info)
+            elapsed = time.perf_counter() - t0
+            actions = _checked(actions, 1, ctx.act_dim)
+        except Exception as exc:  # reported with the probe's figures, never silent
+            where = traceback.extract_tb(exc.__traceback__)[-1]
+            error = f"{type(exc).__name__}: {exc} ({where.filename}:{where.lineno})"
+            break
+        times.append(elapsed)
+        obs, _, terminated, truncated, step_info = venv.step(actions)
+        if terminated[0] or truncated[0]:
+            break
+        info = instrument_info(step_info)
+    venv.close()
+    return np.array(times, dtype=np.float64), error
+
+
+def run_controller(name: str, suite: Suite, on_done: Callable[[int], None] = lambda k: None,
+                   one_ship_calls: int = ONE_SHIP_CALLS) -> ControllerRun:
+    """Run the controller ``name`` (configs/agents name or YAML path) over every episode of ``suite``, then time it
+    with one ship per call (``probe_one_ship``; ``one_ship_calls=0``: no probe)."""
     loaded = load_spec(name)
     run = ControllerRun(loaded.name, loaded.spec.description)
     t0 = time.perf_counter()
     for part, batch in suite.batches():
         _run_batch(loaded, part, batch, run, on_done)
     run.wall_s = time.perf_counter() - t0
+    if one_ship_calls > 0:
+        run.one_ship_decision_s, run.one_ship_error = probe_one_ship(loaded, suite, one_ship_calls)
     return run
 
 
@@ -191,8 +244,10 @@ def check_controllers(names: Sequence[str], suite: Suite) -> list[LoadedSpec]:
     return specs
 
 
-def run_benchmark(names: Sequence[str], suite: Suite, progress: bool = True) -> list[ControllerRun]:
-    """Run every named controller over the suite (checked first), with a progress bar over episodes."""
+def run_benchmark(names: Sequence[str], suite: Suite, progress: bool = True,
+                  one_ship_calls: int = ONE_SHIP_CALLS) -> list[ControllerRun]:
+    """Run every named controller over the suite (checked first), with a progress bar over episodes; each then
+    timed with one ship per call (``run_controller``)."""
     check_controllers(names, suite)
     total = len(names) * len(suite.episodes)
     from tqdm.auto import tqdm
@@ -201,5 +256,5 @@ def run_benchmark(names: Sequence[str], suite: Suite, progress: bool = True) -> 
     with tqdm(total=total, desc="episodes", unit="ep", disable=not progress, leave=False) as bar:
         for name in names:
             bar.set_postfix_str(name)
-            runs.append(run_controller(name, suite, bar.update))
+            runs.append(run_controller(name, suite, bar.update, one_ship_calls))
     return runs

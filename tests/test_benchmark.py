@@ -14,8 +14,8 @@ from agents import registry
 from agents.base import Controller
 from agents.benchmark import main as evaluate_main
 from agents.metrics import METRIC_NAMES, Trajectory, episode_metrics
-from agents.results import write
-from agents.runner import run_benchmark, run_controller
+from agents.results import TIMING_COLUMNS, controller_report, markdown_table, summarise, write
+from agents.runner import ONE_SHIP_CALLS, probe_one_ship, run_benchmark, run_controller
 from agents.stats import stratified_bootstrap
 from agents.suite import load_suite, parse_suite
 from ship.configbase import ConfigError
@@ -151,13 +151,123 @@ def test_runner_covers_every_episode(smoke_runs):
             assert np.all(np.isfinite(list(r.metrics.values())))
 
 
+# wall-clock figures: per episode (metrics) and per summary row / controller report (agents.results); every other
+# figure of a run is compared for determinism (decision_one_ship_calls, a count, included)
+WALL_CLOCK = ("decision_ms_median", "decision_ms_p99", "decision_ms_one_ship_median", "decision_ms_one_ship_p99",
+              "decision_ms_batched_per_ship_median", "decision_ms_batched_per_ship_p99", "wall_s")
+
+
+def _untimed(row: dict) -> dict:
+    return {k: v for k, v in row.items() if k not in WALL_CLOCK}
+
+
 def test_runner_is_deterministic(smoke_runs):
     suite, runs = smoke_runs
     again = run_controller("autopilot", suite)
-    timing = ("decision_ms_median", "decision_ms_p99")
     for a, b in zip(runs[1].episodes, again.episodes):
-        assert {k: v for k, v in a.metrics.items() if k not in timing} == {k: v for k, v in b.metrics.items() if k not in timing}
+        assert _untimed(a.metrics) == _untimed(b.metrics)
         np.testing.assert_array_equal(a.trajectory.cross_track_m, b.trajectory.cross_track_m)
+    assert [_untimed(r) for r in summarise([runs[1]])] == [_untimed(r) for r in summarise([again])]
+    assert _untimed(controller_report(runs[1])) == _untimed(controller_report(again))
+    assert set(TIMING_COLUMNS) - {"decision_one_ship_calls"} <= set(WALL_CLOCK)
+
+
+def test_decision_time_columns(smoke_runs, tmp_path):
+    """Both footings (agents.runner) in the summary rows, the controller reports, summary.csv/json and the table:
+    present, positive and finite (no test asserts a time)."""
+    suite, runs = smoke_runs
+    result = write(tmp_path, suite, runs, {}, "test")
+    rows = json.loads((tmp_path / "summary.json").read_text())["rows"]
+    header = (tmp_path / "summary.csv").read_text().splitlines()[0].split(",")
+    reports = json.loads((tmp_path / "controllers.json").read_text())["controllers"]
+    for row in rows + list(reports.values()):
+        for key in TIMING_COLUMNS:
+            assert math.isfinite(row[key]) and row[key] > 0, (key, row)
+        assert row["decision_ms_one_ship_p99"] >= row["decision_ms_one_ship_median"]
+        assert row["decision_ms_batched_per_ship_p99"] >= row["decision_ms_batched_per_ship_median"]
+        # the smoke suite's 90 s episodes: the probe steps its episode to the end, one act call a step
+        assert row["decision_one_ship_calls"] == min(ONE_SHIP_CALLS, 90)
+        assert "decision_ms_median" not in row  # the ambiguous name is gone from the aggregates
+    assert set(TIMING_COLUMNS) <= set(header)
+    assert all(r["one_ship_error"] is None for r in reports.values())
+    assert "decision ms, one ship a call (median / p99)" in result["table"]
+    assert "decision ms per ship in a batch (median / p99)" in result["table"]
+
+
+def test_summary_without_a_probe_has_nan_one_ship_columns(smoke_runs):
+    # a run merged from batches (the Ray backend) has no probe: its one-ship columns are NaN, the table says nan
+    from dataclasses import replace
+
+    suite, runs = smoke_runs
+    bare = replace(runs[0], one_ship_decision_s=np.zeros(0))
+    (row, _) = summarise([bare])
+    assert math.isnan(row["decision_ms_one_ship_median"]) and row["decision_one_ship_calls"] == 0
+    assert math.isfinite(row["decision_ms_batched_per_ship_median"])
+    assert "| nan / nan |" in markdown_table([row], {"zero": {"act_errors": 0}})
+
+
+class Recording(Controller):
+    """The zero action; records the number of ships of every act call (a class list: the probe builds its own)."""
+
+    sizes: list = []
+    configs: list = []
+
+    def __init__(self, context, params=None, source="<dict>"):
+        super().__init__(context, params, source)
+        Recording.configs.append(context.env_config)
+
+    def reset(self, n, seeds=None):
+        self._check_reset(n, seeds)
+
+    def act(self, obs, info):
+        Recording.sizes.append(len(obs))
+        return np.zeros((len(obs), self.context.act_dim), dtype=np.float32)
+
+
+@pytest.fixture()
+def recording(tmp_path, monkeypatch):
+    monkeypatch.setitem(registry.KINDS, "recording", registry.Kind("tests.test_benchmark:Recording"))
+    monkeypatch.setattr(Recording, "sizes", [])
+    monkeypatch.setattr(Recording, "configs", [])
+    spec = tmp_path / "recording.yaml"
+    spec.write_text("controller: recording\ndescription: records its batch sizes\n")
+    return str(spec)
+
+
+def test_the_probe_calls_act_with_one_ship(recording):
+    # 2 scenarios x 1 direction x 2 seeds in batches of 3: 3 + 1 ships for 20 steps, then the probe: 1 ship, 20 steps
+    suite = parse_suite({**SMOKE, "scenarios": ["bf6", "bf8"], "seeds": [0, 1], "duration_s": 20, "max_batch": 3}, "<test>")
+    run = run_controller(recording, suite, one_ship_calls=7)
+    assert Recording.sizes == [3] * 20 + [1] * 20 + [1] * 7
+    assert run.act_calls == 40  # the probe's calls are not the benchmark's
+    assert run.one_ship_decision_s.shape == (7,) and np.all(run.one_ship_decision_s > 0)
+    Recording.sizes.clear()
+    run = run_controller(recording, suite)  # the default probe runs the first episode to its end (20 steps)
+    assert Recording.sizes[-20:] == [1] * 20 and run.one_ship_decision_s.shape == (20,)
+
+
+def test_the_probe_changes_no_metric():
+    suite = parse_suite({**SMOKE, "duration_s": 30}, "<test>")
+    with_probe, without = run_controller("autopilot", suite), run_controller("autopilot", suite, one_ship_calls=0)
+    assert without.one_ship_decision_s.size == 0 and with_probe.one_ship_decision_s.size == 30
+    assert (with_probe.act_calls, with_probe.act_errors, with_probe.diagnostics) == (without.act_calls, without.act_errors,
+                                                                                      without.diagnostics)
+    for a, b in zip(with_probe.episodes, without.episodes):
+        assert _untimed(a.metrics) == _untimed(b.metrics)
+        np.testing.assert_array_equal(a.north_m, b.north_m)
+
+
+def test_the_probe_of_a_composite_suite_runs_in_its_first_part(recording, tmp_path):
+    import yaml
+
+    part = {**SMOKE, "duration_s": 5}
+    (tmp_path / "line.yaml").write_text(yaml.safe_dump({**part, "name": "line"}))
+    (tmp_path / "turn.yaml").write_text(yaml.safe_dump({**part, "name": "turn", "env": "trackkeeping_haul_turn"}))
+    (tmp_path / "both.yaml").write_text(yaml.safe_dump({"name": "both", "parts": ["turn.yaml", "line.yaml"]}))
+    suite = load_suite(tmp_path / "both.yaml")
+    times, error = probe_one_ship(registry.load_spec(recording), suite, calls=3)
+    assert error is None and times.shape == (3,) and Recording.sizes == [1, 1, 1]
+    assert Recording.configs[-1] == suite.parts[0].env_config and Recording.configs[-1].track.kind == "haul_turn"
 
 
 def test_results_files(smoke_runs, tmp_path):
@@ -212,6 +322,8 @@ def test_a_controller_that_raises_is_counted_not_fatal(tmp_path, monkeypatch):
     assert run.diagnostics == {"calls": 30.0}
     # its own per-ship timing is used where it gave one (20 of the 30 decisions took 250 ms)
     assert run.episodes[0].metrics["decision_ms_median"] == pytest.approx(250.0)
+    # the one-ship probe (a fresh controller) times calls 1 and 2; the third raises and ends it, reported apart
+    assert run.one_ship_decision_s.shape == (2,) and "RuntimeError: solver blew up" in run.one_ship_error
 
 
 # ------------------------------------------------------------------------------------------- the CLI
