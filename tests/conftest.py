@@ -79,3 +79,45 @@ def vessel_dict(name: str) -> dict:
 
 def model_from(data: dict) -> ShipModel:
     return ShipModel(parse_vessel(data))
+
+
+_SB3_MADE: list[tuple[str, str]] = []  # (test, folder): SB3 default log folders this process made in the temp dir
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _no_sb3_folders_in_the_temp_dir():
+    """Tests give SB3 a folder of their own (tmp_path) or a null logger (``Logger(None, [])``): SB3's default logger
+    folder, ``<tempdir>/SB3-<date>`` (made by every ``learn()`` without a logger of its own), must not appear.
+
+    The temp dir's ``SB3-*`` folders are compared before and after the session; a new one that this process made
+    (``os.makedirs`` is watched for them, with the test that was running, ``PYTEST_CURRENT_TEST``) fails the session
+    at its end, naming the test. New ones that this process did not make (another job on the shared machine, or a
+    test's subprocess) are only warned about: they cannot be told apart."""
+    import glob
+    import warnings
+
+    temp = os.path.abspath(tempfile.gettempdir())
+    pattern = os.path.join(temp, "SB3-*")
+    before = set(glob.glob(pattern))
+    real = os.makedirs
+
+    def watched(name, *args, **kwargs):
+        path = os.path.abspath(os.fspath(name))
+        if os.path.dirname(path) == temp and os.path.basename(path).startswith("SB3-"):
+            _SB3_MADE.append((os.environ.get("PYTEST_CURRENT_TEST", "?"), path))
+        return real(name, *args, **kwargs)
+
+    os.makedirs = watched
+    try:
+        yield
+    finally:
+        os.makedirs = real
+    new = set(glob.glob(pattern)) - before
+    mine = [(test, path) for test, path in _SB3_MADE if path in new]
+    others = new - {path for _, path in mine}
+    if others:
+        warnings.warn(f"{len(others)} SB3-* folder(s) appeared in {temp} during the session, not made by this process "
+                      f"(another job, or a test's subprocess): {sorted(others)[:3]}")
+    if mine:
+        pytest.fail("SB3 made its default log folder in the temp dir (give the model a logger: tmp_path or "
+                    "Logger(None, [])): " + "; ".join(f"{test} -> {path}" for test, path in mine), pytrace=False)

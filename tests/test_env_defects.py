@@ -225,6 +225,7 @@ def test_sb3_infos_carry_the_episode_and_the_instruments():
 def test_sb3_logs_episodes_without_a_vec_monitor():
     import torch
     from stable_baselines3 import PPO
+    from stable_baselines3.common.logger import Logger
 
     from envs.sb3 import TrackKeepingSB3VecEnv
 
@@ -232,6 +233,7 @@ def test_sb3_logs_episodes_without_a_vec_monitor():
     torch.set_num_threads(1)
     venv = TrackKeepingSB3VecEnv(8, time_limit_s=20)
     model = PPO("MlpPolicy", venv, n_steps=32, batch_size=128, n_epochs=1, seed=0, device="cpu")
+    model.set_logger(Logger(folder=None, output_formats=[]))  # a null logger: no SB3-<date> folder in the temp dir
     model.learn(total_timesteps=256)
     assert len(model.ep_info_buffer) >= 8 and {"r", "l", "t", "cost"} <= set(model.ep_info_buffer[0])
 

@@ -426,6 +426,7 @@ def test_render_rgb_array_and_headless_human():
 def test_sb3_adapter_same_step_reset_and_ppo_smoke():
     import torch
     from stable_baselines3 import PPO
+    from stable_baselines3.common.logger import Logger
     from stable_baselines3.common.vec_env import VecMonitor
 
     from envs.sb3 import TrackKeepingSB3VecEnv
@@ -445,6 +446,7 @@ def test_sb3_adapter_same_step_reset_and_ppo_smoke():
     monitored = VecMonitor(TrackKeepingSB3VecEnv(16, time_limit_s=60))
     monitored.seed(0)
     model = PPO("MlpPolicy", monitored, n_steps=64, batch_size=256, n_epochs=2, seed=0, device="cpu")
+    model.set_logger(Logger(folder=None, output_formats=[]))  # a null logger: no SB3-<date> folder in the temp dir
     before = [p.detach().clone() for p in model.policy.parameters()]
     model.learn(total_timesteps=4096)
     change = max(float((p.detach() - b).abs().max()) for p, b in zip(model.policy.parameters(), before))

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from stable_baselines3.common.logger import Logger
 
 from agents.training.config import ConstraintSpec, parse_train_config
 from agents.training.lagrangian import Multiplier, PPOLagrangian
@@ -47,6 +48,7 @@ def learn(data: dict) -> PPOLagrangian:
     cfg = parse_train_config(data, "<test>")
     env, _, _ = build_env(cfg)
     model = build_model(cfg, env)
+    model.set_logger(Logger(folder=None, output_formats=[]))  # a null logger: no SB3-<date> folder in the temp dir
     model.learn(cfg.timesteps)
     return model
 

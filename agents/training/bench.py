@@ -19,6 +19,7 @@ import time
 from typing import Any
 
 import torch as th
+from stable_baselines3.common.logger import Logger
 
 from ship.cli import fail
 from ship.configbase import ConfigError
@@ -33,6 +34,7 @@ def throughput(name: str, rollouts: int) -> dict[str, Any]:
     th.set_num_threads(cfg.torch_threads)
     env, _, _ = build_env(cfg)
     model = build_model(cfg, env)
+    model.set_logger(Logger(folder=None, output_formats=[]))  # a null logger: SB3's default makes <tempdir>/SB3-<date>
     if isinstance(cfg, PPOConfig):
         chunk = cfg.hyperparameters.n_steps * cfg.n_envs
         warm = chunk
