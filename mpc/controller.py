@@ -147,14 +147,20 @@ class ShipMpc:
 
     # ------------------------------------------------------------------ samples
     def reset(self) -> None:
-        """A new episode: the next sample starts the filter and finds a plan afresh; the counters restart."""
+        """A new episode: the state of a fresh ShipMpc (issue 18 item 8). The next sample starts the filter and
+        finds a plan afresh; a new observer (estimate, covariance, the wind filter's mean), the plan and its age,
+        the weather side and the counters restart. (``force_failure``, a test switch, is left as set.)"""
         self.started = False
         self.counters = ShipCounters()
+        self.observer = DisturbanceObserver(self.build.observer_functions, self.config.observer, self.limits.dt)
         pl = self.planner
         pl.counters = PlannerCounters()
         pl.X = pl.U = pl.S = pl.plan_X = pl.plan_U = None
+        pl.age, pl.last_result, pl.last_solve_s = 0.0, None, 0.0
         self.last_inputs = self.last_commands = self.last_x = self.last_p = None
+        self.last_sample_s = self.last_sample_cpu_s = 0.0
         self.side = 1.0
+        self._shifted = False
 
     def step(self, y: dict, wind: tuple[float, float]) -> dict:
         """Commands (ship.layout.COMMANDS names) for measurements ``y`` (observer MEASUREMENTS names, SI, psi the

@@ -1,0 +1,143 @@
+"""The MPC in closed loop with the environment (issues 18 and 21): the shaft constraint holds where it binds, the crab
+reference points into a cross current, and ``reset()`` gives back a fresh controller.
+
+1. Torque-limited: BF 9 with wind, waves and the 0.75 m/s current all from ahead (configs/benchmarks/default.yaml's
+   ``head``), the settled start (the ship begins at the 0.95 Q_rated the trim allows, 2.35 kn through the water:
+   envs/README.md). Holding 3 kn there needs 105 rpm and 1.30 Q_rated (``python -m ship.studies.head_weather``,
+   README "The constraint binds"), so a speed-keeper free to overload does: the unconstrained MPC
+   (configs/agents/mpc_unconstrained.yaml) runs above Q_rated for most of 120 s, while the constrained one
+   (configs/agents/mpc.yaml, planning Q / Q_rated <= 1 - torque_margin = 0.95) never exceeds 1.0 after the first
+   5 s (the start is itself at 0.95) and runs at its planned limit (mean above 0.9 from 30 s on).
+2. Crab: BF 6 wind and waves from ahead (no lateral push to speak of) and its 0.75 m/s current from the starboard beam
+   (from 90 deg) for ship 0, from the port beam (270 deg) for ship 1, the unsettled start (on the line, on its course,
+   no crab: the ship must find the crab itself). Signs (reference/physics.md 1, envs/README.md): directions are
+   "coming from", clockwise from north; the track runs north, so a current from 90 deg moves the water west, to port
+   of the track, and the heading error psi - course > 0 is to starboard. A ship holding the line at V = 3 kn through
+   the water must point its water-relative velocity up-current: asin(c / V) = asin(0.75 / 1.5433) = 29.08 deg to
+   starboard for ship 0, -29.08 deg for ship 1. The MPC's heading reference is that crab from the observer's current
+   estimate (within 2 deg once the estimate settles, from 30 s on), and the realised heading is to starboard (ship 0)
+   and to port (ship 1) of the course, by at least 5 deg from 60 s on, mirror images within 3 deg on average
+   (the rest of the lateral balance is the thruster's and the hull's drift, so the realised crab is smaller than
+   the reference; measured about 15 deg), while both keep the line (|e| < 5 m after 60 s).
+3. ``reset()`` (issue 18 item 8): an episode run on a fresh controller, then again on the same controller after
+   another episode in between, and once more right after: the actions are bit-identical (the wind filter's mean,
+   the estimate, the plan and its age, the weather side and the counters used to survive a reset).
+
+Episodes are short (40-150 s); no test asserts a wall time.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import agents
+from agents.base import instrument_info, reset_instruments
+from envs.vector import TrackKeepingVectorEnv
+from ship.layout import ENV_IDX, IDX
+
+HEAD_BF9 = {"scenario": "bf9", "wind_from_deg": 0.0, "wave_from_deg": 0.0, "current_from_deg": 0.0}
+V_TRAWL = 1.5433  # 3 kn, m/s
+
+
+def _episode(ctl, env, weather, seconds: int, seed: int = 0, probe=None) -> dict:
+    """Reset ``env`` (one weather mapping per ship) and ``ctl``, step ``seconds``; per-step arrays (steps, ships)."""
+    n = env.num_envs
+    obs, _ = env.reset(seed=seed, options={"weather": weather})
+    ctl.reset(n)
+    info = reset_instruments(env)
+    out = {k: [] for k in ("actions", "torque", "cross_track", "speed", "psi", "probe")}
+    for _ in range(seconds):
+        actions = ctl.act(obs, info)
+        out["actions"].append(actions.copy())
+        obs, _, terminated, truncated, step_info = env.step(actions)
+        info = instrument_info(step_info)
+        out["torque"].append(np.asarray(step_info["shaft_torque_ratio"], dtype=float).copy())
+        out["cross_track"].append(np.asarray(step_info["cross_track_m"], dtype=float).copy())
+        out["speed"].append(np.asarray(step_info["speed_through_water_m_s"], dtype=float).copy())
+        out["psi"].append(env.core.state[:, IDX["psi"]].copy())  # the true heading (course 0: the heading error)
+        if probe is not None:
+            out["probe"].append(probe(ctl))
+        assert not (terminated.any() or truncated.any()), "the episode ended early"
+    return {k: np.array(v) for k, v in out.items()}
+
+
+# ------------------------------------------------------------------------------------------ 1. the shaft constraint
+@pytest.fixture(scope="module")
+def head_bf9_env():
+    return TrackKeepingVectorEnv(1, config="trackkeeping", time_limit_s=200.0)
+
+
+def test_the_constrained_mpc_keeps_the_shaft_within_its_rating_where_it_binds(head_bf9_env):
+    env = head_bf9_env
+    ctl = agents.make("mpc", agents.ControllerContext.from_env(env))
+    assert ctl.config.constraints.torque and 1.0 - ctl.config.constraints.torque_margin == pytest.approx(0.95)
+    run = _episode(ctl, env, [HEAD_BF9], 120)
+    torque = run["torque"][:, 0]
+    assert torque[5:].max() <= 1.0, f"Q / Q_rated up to {torque[5:].max():.3f}"
+    assert np.count_nonzero(torque > 1.0) == 0
+    # it is torque-limited, not idle: it runs at the rating it plans for (the unconstrained one, below, goes over)
+    assert torque[30:].mean() > 0.9
+    d = ctl.diagnostics()
+    assert d["fallbacks"] == 0 and d["errors"] == 0
+
+
+def test_the_unconstrained_mpc_overloads_the_shaft_in_the_same_weather(head_bf9_env):
+    env = head_bf9_env
+    ctl = agents.make("mpc_unconstrained", agents.ControllerContext.from_env(env))
+    assert not ctl.config.constraints.torque
+    run = _episode(ctl, env, [HEAD_BF9], 120)
+    torque = run["torque"][:, 0]
+    assert np.count_nonzero(torque > 1.0) >= 60, f"over rated for {np.count_nonzero(torque > 1.0)} s of 120"
+    assert torque.max() > 1.05
+
+
+# ------------------------------------------------------------------------------------------ 2. the crab's sign
+def test_the_crab_points_into_a_cross_current_from_either_beam():
+    weather = [{"scenario": "bf6", "wind_from_deg": 0.0, "wave_from_deg": 0.0, "current_from_deg": 90.0},
+               {"scenario": "bf6", "wind_from_deg": 0.0, "wave_from_deg": 0.0, "current_from_deg": 270.0}]
+    env = TrackKeepingVectorEnv(2, config="trackkeeping", time_limit_s=300.0,
+                                initial={"settled": False, "cross_track_m": 0.0, "heading_deg": 0.0})
+    ctl = agents.make("mpc", agents.ControllerContext.from_env(env))
+
+    def heading_references(c) -> list:
+        refs = []
+        for ship in c.ships:
+            obs = ship.observer
+            known = obs.known_environment(ship.pull)
+            refs.append(ship.references(obs.prediction_state(), known, obs.parameters(known))["heading_ref"])
+        return refs
+
+    run = _episode(ctl, env, weather, 150, probe=heading_references)
+    # the plant's current: from 90 deg the water moves west (to port of the northbound track), from 270 deg east
+    current_east = env.core.weather.env[:, ENV_IDX["current_east"]]
+    assert current_east[0] == pytest.approx(-0.75, abs=1e-9) and current_east[1] == pytest.approx(0.75, abs=1e-9)
+    crab = math.asin(0.75 / V_TRAWL)  # 0.5075 rad, 29.08 deg
+    refs = run["probe"]
+    assert np.all(np.abs(refs[30:, 0] - crab) < math.radians(2.0)), np.degrees(refs[30:, 0]).round(1)
+    assert np.all(np.abs(refs[30:, 1] + crab) < math.radians(2.0)), np.degrees(refs[30:, 1]).round(1)
+    psi = run["psi"]
+    assert np.all(psi[60:, 0] > math.radians(5.0)), "from starboard: the bow must point to starboard of the course"
+    assert np.all(psi[60:, 1] < -math.radians(5.0)), "from port: the bow must point to port of the course"
+    assert abs(psi[60:, 0].mean() + psi[60:, 1].mean()) < math.radians(3.0)  # mirror images
+    assert np.abs(run["cross_track"][60:]).max() < 5.0
+
+
+# ------------------------------------------------------------------------------------------ 3. reset
+def test_reset_returns_the_mpc_to_a_fresh_controller():
+    episode = {"scenario": "bf7", "wind_from_deg": 90.0, "wave_from_deg": 90.0, "current_from_deg": 90.0}
+    other = {"scenario": "bf8", "wind_from_deg": 0.0, "wave_from_deg": 0.0, "current_from_deg": 225.0}
+    env = TrackKeepingVectorEnv(1, config="trackkeeping", time_limit_s=100.0)
+    context = agents.ControllerContext.from_env(env)
+    fresh = _episode(agents.make("mpc", context), env, [episode], 40, seed=3)
+    reused = agents.make("mpc", context)
+    _episode(reused, env, [other], 20, seed=5)  # another episode first: its wind, current, side and plan
+    again = _episode(reused, env, [episode], 40, seed=3)
+    twice = _episode(reused, env, [episode], 40, seed=3)
+    for run in (again, twice):
+        assert np.array_equal(run["actions"], fresh["actions"]), np.abs(run["actions"] - fresh["actions"]).max()
+        assert np.array_equal(run["cross_track"], fresh["cross_track"])
+        assert np.array_equal(run["torque"], fresh["torque"])
+    d = reused.diagnostics()
+    assert d["samples"] == 40 and d["cold_starts"] == 1  # the counters restart too
