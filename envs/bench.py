@@ -10,6 +10,11 @@ env-step is one ship advanced one control interval (1 s). ``sb3_steps_per_s``: t
 N (its per-ship info dicts are SB3's interface). Actions are drawn before timing, so the figures are the
 environments' own cost. The default config is BF 6-9 with gusty wind (NPD spectrum, 200 harmonics per
 ship), waves and current, random directions.
+
+``render_ms_cpu_median`` / ``render_ms_wall_median``: ``render()`` of the haul-turn preset in ``rgb_array`` mode
+after each of RENDER_FRAMES steps: the median CPU time of a frame (process time: what drawing costs) and its
+median wall time (what a recording waits; it grows with the machine's load), in milliseconds. The README's one
+render figure is this, with the load average beside it (no test times the renderer: issue 21).
 """
 from __future__ import annotations
 
@@ -83,12 +88,36 @@ def sb3_steps_per_s(n: int, min_time: float, seed: int = SEED) -> float:
     return _timed(lambda k: venv.step(actions[k % len(actions)]), n, min_time)
 
 
-def run(n: int = NUM_ENVS, min_time: float = MIN_TIME_S) -> dict:
+RENDER_ENV_ID = "trawlgym/TrackKeeping-HaulTurn-v0"
+RENDER_FRAMES = 40
+
+
+def render_ms(frames: int = RENDER_FRAMES, seed: int = SEED) -> tuple[float, float]:
+    """Median (CPU, wall) milliseconds of one rgb_array frame, a step between frames (module docstring)."""
+    env = gym.make(RENDER_ENV_ID, render_mode="rgb_array")
+    env.reset(seed=seed)
+    env.render()  # the first frame builds the figure and its cached background
+    action = np.array([0.5, 0.0, 0.0, 0.5], np.float32)
+    cpu, wall = [], []
+    for _ in range(frames):
+        env.step(action)
+        c0, w0 = time.process_time(), time.perf_counter()
+        env.render()
+        cpu.append(time.process_time() - c0)
+        wall.append(time.perf_counter() - w0)
+    env.close()
+    return 1e3 * float(np.median(cpu)), 1e3 * float(np.median(wall))
+
+
+def run(n: int = NUM_ENVS, min_time: float = MIN_TIME_S, render_frames: int = RENDER_FRAMES) -> dict:
+    render_cpu, render_wall = render_ms(render_frames)
     return {
         "env_id": ENV_ID,
         "single_steps_per_s": single_steps_per_s(min_time),
         "vector_steps_per_s": vector_steps_per_s(n, min_time),
         "sb3_steps_per_s": sb3_steps_per_s(n, min_time),
+        "render_ms_cpu_median": render_cpu,
+        "render_ms_wall_median": render_wall,
         "num_envs": n,
         "weather": "BF 6-9, gusty wind (npd, 200 harmonics), waves, current, random directions",
         "cpu_count": os.cpu_count(),
@@ -99,6 +128,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p = argparse.ArgumentParser(prog="python -m envs.bench", description=__doc__.split("\n\n")[0])
     p.add_argument("--num-envs", type=int, default=NUM_ENVS, help=f"ships of the vector env (default {NUM_ENVS})")
     p.add_argument("--min-time", type=float, default=MIN_TIME_S, help="seconds to time each figure over")
+    p.add_argument("--render-frames", type=int, default=RENDER_FRAMES,
+                   help=f"frames the render figures are the median of (default {RENDER_FRAMES})")
     p.add_argument("--json", action="store_true", help="print the figures as JSON")
     return p.parse_args(argv)
 
@@ -108,12 +139,16 @@ def main(argv: list[str] | None = None) -> int:
     if args.num_envs < 1 or args.min_time <= 0:
         print("error: --num-envs must be >= 1 and --min-time > 0", file=sys.stderr)
         return 2
-    result = run(args.num_envs, args.min_time)
+    if args.render_frames < 1:
+        print(f"error: --render-frames must be >= 1, got {args.render_frames}", file=sys.stderr)
+        return 2
+    result = run(args.num_envs, args.min_time, args.render_frames)
     if args.json:
         print(json.dumps(result, indent=2))
     else:
         for key, value in result.items():
-            print(f"{key:22s} {value:,.0f}" if isinstance(value, float) else f"{key:22s} {value}")
+            shown = (f"{value:,.0f}" if key.endswith("_per_s") else f"{value:.1f}") if isinstance(value, float) else value
+            print(f"{key:22s} {shown}")
     return 0
 
 

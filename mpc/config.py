@@ -137,8 +137,12 @@ class ObserverSpec(Frozen):
 class SolverSpec(Frozen):
     """rti: one Gauss-Newton SQP step per sample, QP by HPIPM (casadi.conic); ipopt: the full NLP each sample
     (the robust alternative, slow). cold_start: how the first plan of an episode is found (ipopt: IPOPT on the
-    NLP; sqp: Gauss-Newton SQP iterations to convergence). time_budget_s: a solve taking longer is discarded
-    and the shifted previous plan applied (counted as a timeout). proximal_weight: Levenberg-Marquardt weight on
+    NLP; sqp: Gauss-Newton SQP iterations to convergence; both bounded by iteration counts only, never by a clock).
+    time_budget_s: a counted safety net, not the normal path: a sample's solve that took longer (wall time) is
+    discarded and the shifted previous plan applied (counted as a timeout). It is 5 control intervals by default, so
+    that it never fires on an idle or a loaded 2-core machine (the RTI solve's p99 is a few ms; at load 6 the slowest
+    of a default-suite run stays under 0.1 s): a budget that can fire makes the metrics depend on the machine's load
+    (issue 21: 0.5 s did). proximal_weight: Levenberg-Marquardt weight on
     each input step (in units of the input's typical step, mpc.prediction.step_scales): it damps the 2-cycles the
     bilinear thrust x sin(azimuth) makes at zero thrust."""
 
@@ -147,7 +151,7 @@ class SolverSpec(Frozen):
     cold_start_iterations: Annotated[int, Field(ge=1, le=1000)] = 60
     qp_max_iter: Annotated[int, Field(ge=1, le=1000)] = 50
     ipopt_max_iter: Annotated[int, Field(ge=1, le=10000)] = 200
-    time_budget_s: Positive = 0.5
+    time_budget_s: Positive = 5.0
     proximal_weight: NonNegative = 0.1
     step_limits: StepLimits = StepLimits()
 

@@ -4,8 +4,8 @@ Each sample: shift the plan by the control interval (the last accepted plan samp
 interpolated between nodes, inputs piecewise constant on the grid), make the actuator nodes consistent with
 the measured actuators (their dynamics are linear: ramps and the thrust lag, so the actuator rows of the QP
 start feasible), take one Gauss-Newton QP step (mpc.qp) with per-iteration step limits on the actuators, and
-return the first interval's inputs. A QP that fails, returns non-finite values or takes longer than the time budget leaves
-the shifted previous plan in place: its first inputs are applied and the event is counted (``failures``,
+return the first interval's inputs. A QP that fails, returns non-finite values or takes longer than the time budget (a
+wide safety net, mpc.config.SolverSpec) leaves the shifted previous plan in place: its first inputs are applied and the event is counted (``failures``,
 ``timeouts``). ``converge`` runs SQP iterations to convergence (the cold start without IPOPT).
 """
 from __future__ import annotations

@@ -263,23 +263,19 @@ def test_vector_env_renders_every_ship():
 
 
 # ------------------------------------------------------------------------------------------- item 13
-def test_render_reuses_its_figure_and_is_fast():
+def test_render_reuses_its_figure_and_artists():
     """The renderer keeps one figure and the same artists from frame to frame (blitting the moving ones on a cached
-    background); a frame (800 x 500) costs under 20 ms of CPU time (median of 30; CPU time, not wall time, so other
-    jobs on the shared machine do not fail the test; about 10 ms measured, 190 ms before). Each frame shows the state
-    after the last step, so frames differ when the ship moves."""
+    background). Each frame shows the state after the last step, so frames differ when the ship moves. How fast a
+    frame is drawn is a figure of the bench (``python -m envs.bench --json``: ``render_ms_cpu_median``), not a test:
+    a time limit fails on a loaded machine (issue 21)."""
     env = gym.make("trawlgym/TrackKeeping-HaulTurn-v0", render_mode="rgb_array")
     env.reset(seed=0)
     first = env.render()
     renderer = env.unwrapped._renderer
     figure, artists = renderer.fig, len(renderer.fig.get_children()) + sum(len(a.get_children()) for a in renderer.fig.axes)
-    times = []
-    for _ in range(30):
+    for _ in range(10):
         env.step(np.array([0.5, 0.0, 0.0, 0.5], np.float32))
-        t0 = time.process_time()
         frame = env.render()
-        times.append(time.process_time() - t0)
     assert renderer.fig is figure
     assert len(renderer.fig.get_children()) + sum(len(a.get_children()) for a in renderer.fig.axes) == artists
     assert not np.array_equal(first, frame) and frame.dtype == np.uint8
-    assert float(np.median(times)) < 0.020, f"median {1e3 * float(np.median(times)):.1f} ms a frame"

@@ -105,25 +105,31 @@ def test_bench_command_line(capsys):
     assert bench.main(["--num-envs", "0"]) == 2
     assert capsys.readouterr().err == "error: --num-envs must be >= 1 and --min-time > 0\n"
     assert bench.main(["--min-time", "0"]) == 2
+    assert bench.main(["--render-frames", "0"]) == 2
+    assert capsys.readouterr().err.endswith("error: --render-frames must be >= 1, got 0\n")
     with pytest.raises(SystemExit):
         bench.main(["--help"])
     usage = " ".join(capsys.readouterr().out.split())
     for text in ("--num-envs NUM_ENVS ships of the vector env (default 1024)",
-                 "--min-time MIN_TIME seconds to time each figure over", "--json print the figures as JSON"):
+                 "--min-time MIN_TIME seconds to time each figure over", "--json print the figures as JSON",
+                 "--render-frames RENDER_FRAMES frames the render figures are the median of (default 40)"):
         assert text in usage
-    assert bench.main(["--json", "--num-envs", "1", "--min-time", "0.01"]) == 0  # one ship is allowed
+    assert bench.main(["--json", "--num-envs", "1", "--min-time", "0.01", "--render-frames", "2"]) == 0  # one ship is allowed
     assert json.loads(capsys.readouterr().out)["num_envs"] == 1
-    assert bench.main(["--json", "--num-envs", "2", "--min-time", "0.01"]) == 0
+    assert bench.main(["--json", "--num-envs", "2", "--min-time", "0.01", "--render-frames", "3"]) == 0
     out = capsys.readouterr().out
     assert out.startswith('{\n  "env_id": ')  # indented JSON
     result = json.loads(out)
     assert result["num_envs"] == 2 and result["env_id"] == "trawlgym/TrackKeeping-v0"
     assert {"single_steps_per_s", "vector_steps_per_s", "sb3_steps_per_s", "cpu_count"} <= set(result)
     assert all(result[k] > 0 for k in ("single_steps_per_s", "vector_steps_per_s", "sb3_steps_per_s"))
-    assert bench.main(["--num-envs", "2", "--min-time", "0.01"]) == 0
+    # the render figures: medians of real frames, so positive
+    assert result["render_ms_cpu_median"] > 0 and result["render_ms_wall_median"] > 0
+    assert bench.main(["--num-envs", "2", "--min-time", "0.01", "--render-frames", "2"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert any(line.startswith("single_steps_per_s") and line.split()[-1].replace(",", "").isdigit() for line in lines)
     assert any(line.split() == ["num_envs", "2"] for line in lines)
+    assert any(line.startswith("render_ms_cpu_median") and float(line.split()[-1]) > 0 for line in lines)
 
 
 # ------------------------------------------------------------------------------------------- SB3 plumbing

@@ -42,5 +42,5 @@ solver:
   cold_start_iterations: 60
   qp_max_iter: 50
   ipopt_max_iter: 200
-  time_budget_s: 0.5
+  time_budget_s: 5.0   # a counted safety net (mpc/config.py SolverSpec): never the normal path
   step_limits: {azimuth_rad: 0.2, rpm: 3.0, rudder_rad: 0.15, thrust_kn: 60.0}

@@ -1,0 +1,93 @@
+"""Results that hold under any load and a pinned environment (issue 21).
+
+* The benchmark is a function of the seeds, the configs and the package versions: the same small suite run
+  twice with the MPC (the one controller with a wall-clock path: its solve-time safety net), once with both
+  cores kept busy by two other processes, gives the same metrics and counters, every one but the timings.
+* CI installs exactly the versions the README's figures were made with (``.ci/constraints.txt``), while the
+  project itself declares open ranges for its users.
+"""
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+CONSTRAINTS = ROOT / ".ci" / "constraints.txt"
+
+
+def _requirement_name(requirement: str) -> str:
+    """The normalised distribution name of a PEP 508 requirement string (PEP 503: lower case, runs of -_. -> -)."""
+    name = re.match(r"^\s*([A-Za-z0-9][A-Za-z0-9._-]*)", requirement).group(1)
+    return re.sub(r"[-_.]+", "-", name).lower()
+
+
+def _pins() -> dict[str, str]:
+    pins = {}
+    for line in CONSTRAINTS.read_text().splitlines():
+        line = line.split("#", 1)[0].strip()
+        if line:
+            name, sep, version = line.partition("==")
+            assert sep == "==" and version, f"{CONSTRAINTS}: '{line}' is not an exact pin (name==version)"
+            pins[_requirement_name(name)] = version
+    return pins
+
+
+def test_constraints_pin_every_declared_requirement_exactly_and_pyproject_stays_open():
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    declared = list(project["dependencies"]) + [r for extra in project["optional-dependencies"].values() for r in extra]
+    pins = _pins()
+    missing = sorted({_requirement_name(r) for r in declared} - set(pins))
+    assert not missing, f"{CONSTRAINTS} lacks pins for {missing}"
+    assert pins["torch"] == "2.13.0"  # the CPU build on this machine's disk (a plain torch pulls a CUDA build)
+    exact = [r for r in declared if "==" in r]
+    assert not exact, f"pyproject.toml pins {exact}: keep the users' ranges open, pin in .ci/constraints.txt"
+
+
+def test_ci_setup_installs_through_the_constraints():
+    setup = (ROOT / ".ci" / "setup").read_text()
+    assert "-c .ci/constraints.txt" in setup
+
+
+def _metrics_without_timings(runs) -> list[dict]:
+    """Every episode's metrics and the controller's counters, leaving out what measures time (decision times)."""
+    out = []
+    for run in runs:
+        out.append({k: v for k, v in run.diagnostics.items() if "time" not in k and not k.endswith("_s")})
+        for r in run.episodes:
+            out.append({k: v for k, v in r.metrics.items() if "decision" not in k})
+    return out
+
+
+@pytest.fixture
+def cpu_hogs():
+    """Two busy processes (one per core of the 2-core machine) for the duration of the test."""
+    procs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2)]
+    yield procs
+    for p in procs:
+        p.kill()
+        p.wait()
+
+
+def test_benchmark_metrics_do_not_depend_on_the_machines_load(cpu_hogs):
+    """The smoke suite with the torque-constrained MPC, once with the two CPU hogs running (started by the fixture)
+    and once after they were stopped: identical metrics and counters (timeouts included) in every episode."""
+    from agents.runner import run_controller
+    from agents.suite import load_suite
+
+    suite = load_suite("smoke")
+    assert all(p.poll() is None for p in cpu_hogs)
+    loaded = [run_controller("mpc", suite)]
+    assert all(p.poll() is None for p in cpu_hogs)  # the hogs ran for the whole loaded run
+    for p in cpu_hogs:
+        p.kill()
+        p.wait()
+    quiet = [run_controller("mpc", suite)]
+    a, b = _metrics_without_timings(loaded), _metrics_without_timings(quiet)
+    assert len(a) == 1 + len(suite.episodes)
+    assert a == b
+    assert loaded[0].diagnostics["timeouts"] == 0 and loaded[0].diagnostics["samples"] > 0
