@@ -11,9 +11,11 @@ without it ``--backend ray`` fails with an ImportError saying so.
 """
 from __future__ import annotations
 
+import os
 import time
 from typing import Optional, Sequence
 
+from .numerics import PORTABLE_SIMD
 from .runner import ControllerRun, _run_batch, check_controllers
 from .suite import Episode, Suite
 from .registry import LoadedSpec
@@ -29,10 +31,14 @@ def require_ray():
 
 
 def init(address: Optional[str] = None):
-    """ray.init on ``address`` (None: a local cluster), once per process; returns the module."""
+    """ray.init on ``address`` (None: a local cluster), once per process; returns the module. The workers get this
+    process's SIMD settings (agents.numerics.PORTABLE_SIMD, as evaluate.py sets them), so a cluster's episodes run
+    on the same kernels as local ones."""
     ray = require_ray()
     if not ray.is_initialized():
-        ray.init(address=address, include_dashboard=False, log_to_driver=False, configure_logging=False)
+        env_vars = {name: os.environ[name] for name in PORTABLE_SIMD if name in os.environ}
+        ray.init(address=address, include_dashboard=False, log_to_driver=False, configure_logging=False,
+                 runtime_env={"env_vars": env_vars} if env_vars else None)
     return ray
 
 

@@ -211,8 +211,12 @@ def _write_json(path: Path, data: Any) -> None:
 
 
 def machine() -> dict[str, Any]:
+    """The machine and the SIMD kernels the numerics ran on (agents.numerics: ``portable`` when evaluate.py's caps
+    were in force, so the table is the same on any x86-64 machine with AVX2)."""
+    from .numerics import state
+
     return {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
-            "cpus": os.cpu_count(), "python": sys.version.split()[0]}
+            "cpus": os.cpu_count(), "python": sys.version.split()[0], "numerics": state()}
 
 
 def _env_configs(suite: Suite) -> dict[str, Any]:

@@ -3,6 +3,8 @@
 * The benchmark is a function of the seeds, the configs and the package versions: the same small suite run
   twice with the MPC (the one controller with a wall-clock path: its solve-time safety net), once with both
   cores kept busy by two other processes, gives the same metrics and counters, every one but the timings.
+* The main job's numerics are portable: evaluate.py caps numpy's and torch's SIMD dispatch at AVX2
+  (agents.numerics), because their AVX-512 kernels round differently and the closed loop grows the difference.
 * CI installs exactly the versions the README's figures were made with (``.ci/constraints.txt``), while the
   project itself declares open ranges for its users.
 """
@@ -15,6 +17,8 @@ import tomllib
 from pathlib import Path
 
 import pytest
+
+from agents.numerics import PORTABLE_SIMD
 
 ROOT = Path(__file__).resolve().parent.parent
 CONSTRAINTS = ROOT / ".ci" / "constraints.txt"
@@ -91,3 +95,51 @@ def test_benchmark_metrics_do_not_depend_on_the_machines_load(cpu_hogs):
     assert len(a) == 1 + len(suite.episodes)
     assert a == b
     assert loaded[0].diagnostics["timeouts"] == 0 and loaded[0].diagnostics["samples"] > 0
+
+
+# ------------------------------------------------------------------------------------------- portable numerics
+_EXP_DIGEST = ("import hashlib, json, numpy as np; from agents.numerics import state; "
+               "x = np.random.default_rng(0).uniform(-10, 10, 4096); "
+               "print(json.dumps({'exp': hashlib.sha1(np.exp(x).tobytes()).hexdigest(), 'state': state()}))")
+
+
+def _in_subprocess(env_updates: dict) -> dict:
+    import json
+    import os
+
+    env = {k: v for k, v in os.environ.items() if k not in PORTABLE_SIMD}
+    env.update(env_updates)
+    res = subprocess.run([sys.executable, "-c", _EXP_DIGEST], capture_output=True, text=True, cwd=ROOT, env=env)
+    assert res.returncode == 0, res.stderr
+    return json.loads(res.stdout)
+
+
+
+def test_evaluate_py_sets_exactly_the_portable_simd_caps_before_importing_anything_numeric():
+    """evaluate.py's literal caps are agents.numerics.PORTABLE_SIMD, and they are set before its first import of the
+    project (numpy and torch read them when imported)."""
+    import ast
+
+    tree = ast.parse((ROOT / "evaluate.py").read_text())
+    caps = [node for node in ast.walk(tree) if isinstance(node, ast.Dict)]
+    assert len(caps) == 1 and ast.literal_eval(caps[0]) == PORTABLE_SIMD
+    first_project_import = min(n.lineno for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module.startswith("agents"))
+    assert caps[0].lineno < first_project_import
+
+
+def _cpu_has_avx512() -> bool:
+    try:
+        return " avx512f " in f" {Path('/proc/cpuinfo').read_text()} ".replace("\n", " ")
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not _cpu_has_avx512(), reason="needs a CPU with AVX-512 (elsewhere numpy runs the AVX2 kernels anyway)")
+def test_the_caps_switch_numpy_to_its_avx2_kernels_whose_last_bits_differ():
+    """Why the caps exist: on an AVX-512 machine numpy's exp runs another kernel than on an AVX2 one, and the two
+    differ in the last bits of some results (so closed-loop episodes diverge); under the caps numpy reports its AVX-512
+    dispatch off and computes what an AVX2 machine computes."""
+    native, capped = _in_subprocess({}), _in_subprocess(PORTABLE_SIMD)
+    assert capped["state"]["portable"] and not capped["state"]["numpy_avx512_dispatch"]
+    assert not native["state"]["portable"] and native["state"]["numpy_avx512_dispatch"]
+    assert native["exp"] != capped["exp"]
