@@ -1,4 +1,4 @@
-"""Mutation score of the test suite (issue 12 item 7): ``python -m tests.mutation --target force|envs``.
+"""Mutation score of the test suite (issues 12 item 7, 21): ``python -m tests.mutation --target force|trawl|envs|mpc|agents``.
 
 ``python -m tests.mutation --planted`` plants the bugs of issue 12's table one at a time and runs the test
 named to catch each (about ten seconds a bug; the list is ``PLANTED``).
@@ -6,7 +6,8 @@ named to catch each (about ten seconds a bug; the list is ``PLANTED``).
 Not part of the test run or CI: it takes tens of minutes. It runs mutmut (``pip install -e '.[mutation]'``)
 on a snapshot of the working tree, so the tree itself is never touched:
 
-1. copies ship/, envs/, configs/, tests/ and pyproject.toml into ``--workdir`` (default
+1. copies ship/, envs/, mpc/, agents/, configs/, policies/, tests/, pyproject.toml, README.md, evaluate.py and
+   train.py (``COPIED``) into ``--workdir`` (default
    ``$TMPDIR/trawlgym-mutation/<target>``), and writes there a ``[tool.mutmut]`` section naming the
    target's modules (``only_mutate``) and its test subset (``pytest_add_cli_args_test_selection``);
 2. runs ``mutmut run`` in the snapshot; mutmut maps every test to the functions it calls and, for each
@@ -28,6 +29,17 @@ Targets:
   environment. Their own tests (tests/test_env_render.py, the bench tests) are left out of the selection with them,
   and so are the repeats of two preset-parametrised episode tests on presets that exercise nothing the kept ones do
   not (``TARGETS["envs"]``); the tests that render through the environments stay (the envs' render plumbing).
+* ``mpc``: mpc/ against the MPC tests (tests/test_mpc*.py), without ``mpc/bench.py``, the solve-time script (its
+  mutants change what is timed and printed, not the controller). The prediction and the shooting problem are generated
+  C: a mutant that changes it is compiled afresh, at -O0 (``mutant_cflags``; 4 s, not about a minute at -O3, with the
+  same IEEE arithmetic), while the unmutated code is compiled once, at the project's -O3, into the shared cache.
+* ``agents``: agents/ and agents/training/ against the controller, benchmark, statistics, suite, learned-policy,
+  shield, Lagrangian and training tests, plus the three tests elsewhere that drive agents code (the MPC behind the
+  agents interface, the reward ordering, the autopilot's bumpless start). Left out: the plotting modules
+  (agents/plots.py, agents/training/plots.py: as render.py, a picture), the training-throughput script
+  (agents/training/bench.py: as envs/bench.py) and the Ray backends (agents/ray_backend.py,
+  agents/training/ray_backend.py: their tests start a local Ray cluster of several processes per test, more than a
+  mutant's one core, and compare Ray's results with the local backend's, which the selection pins).
 
 ``--recheck BASE --workdir DIR NAME ...`` re-runs the named mutants (after tests were added) in a fresh DIR and
 prints the score of BASE's run with their new verdicts.
@@ -70,7 +82,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 EQUIVALENTS = Path(__file__).resolve().parent / "mutation_equivalents.md"
 SAMPLE_FILE = "sample.json"  # --sample: the draw (seed, number of mutants left, names)
-COPIED = ("ship", "envs", "agents", "configs", "tests", "pyproject.toml", "README.md")  # agents, README: env tests use them
+# what the snapshot holds: the packages, their configs, the shipped policies (configs/agents/ppo*.yaml point there),
+# the two CLI scripts the benchmark and training tests run (evaluate.py, train.py) and README.md (env tests read it)
+COPIED = ("ship", "envs", "mpc", "agents", "configs", "policies", "tests", "pyproject.toml", "README.md", "evaluate.py",
+          "train.py")
+SOURCE_PATHS = ("ship", "envs", "mpc", "agents")  # mutmut's source_paths; the rest of COPIED but tests/ is also_copy
 
 FORCE_MODULES = ("hull", "propeller", "bseries", "propulsors", "rudder", "thruster", "wind", "waves",
                  "current_load", "plant", "overload")
@@ -118,6 +134,41 @@ TARGETS = {
             "tests/test_env_tools.py::test_bench_figures_step_n_ships_with_the_workload",
             "tests/test_env_tools.py::test_bench_command_line",
         ],
+    },
+    # mpc/ without bench.py, the solve-time script (its mutants change what is timed and how it is printed, not the
+    # controller), against the MPC tests (tests/test_mpc*.py: config, prediction, observer, the solver's penalty, failure
+    # handling and the closed loop through the agents interface). None of them only times: the solve-budget test pins
+    # what happens to an over-budget solve with a faked clock. The prediction and shooting functions are generated C
+    # (about 870 kB): a mutant that changes them is compiled afresh, at -O0 (``mutant_cflags``: 4 s instead of about a
+    # minute at -O3, the same IEEE arithmetic: no -ffast-math, no FMA on the baseline x86-64 target), the unmutated
+    # code once at -O3 into the work folder's cache.
+    "mpc": {
+        "modules": ["mpc/*.py"],
+        "exclude": ["mpc/bench.py"],
+        "tests": ["tests/test_mpc*.py"],
+        "mutant_cflags": {"-O3": "-O0"},
+    },
+    # agents/ and agents/training/ without four kinds of module: agents/plots.py and agents/training/plots.py draw
+    # figures (colours, labels, layout; their mutants change a picture no value test pins without restating the drawing
+    # code); agents/training/bench.py is the training-throughput script (its mutants change what is timed and printed);
+    # agents/ray_backend.py and agents/training/ray_backend.py hand the same runs to Ray tasks: their only tests
+    # (tests/test_ray_backend.py, outside the selection) start a local Ray cluster of several worker processes per test,
+    # more than the one core a mutant gets, and compare Ray's metrics with the local backend's, which the selection
+    # pins. The tests: the controllers, the benchmark runner and its statistics, the suites, the learned-policy,
+    # shield and Lagrangian tests and the training CLI, plus the three tests elsewhere that drive agents code: the MPC
+    # through the agents interface (agents/mpc_controller.py), the reward-ordering run (agents/reward_ordering.py) and
+    # the autopilot's bumpless engagement on a settled ship. tests/test_reproducibility.py is not among them: it keeps
+    # both cores busy on purpose (the benchmark under load).
+    "agents": {
+        "modules": ["agents/*.py", "agents/training/*.py"],
+        "exclude": ["agents/plots.py", "agents/training/plots.py", "agents/training/bench.py", "agents/ray_backend.py",
+                    "agents/training/ray_backend.py"],
+        "tests": ["tests/test_agents.py", "tests/test_benchmark.py", "tests/test_stats*.py",
+                  "tests/test_generalisation_suite.py", "tests/test_rl_*.py", "tests/test_train*.py",
+                  "tests/test_lagrangian*.py",
+                  "tests/test_mpc.py::test_the_mpc_controller_steers_a_batch_in_the_env",
+                  "tests/test_env_task.py::test_reward_orders_the_scripted_controllers_on_the_default_suite",
+                  "tests/test_trim.py::test_the_autopilot_engages_bumplessly_on_a_settled_ship"],
     },
 }
 # The planted bugs of issue 12's table (``--planted``): (name, file, text, replacement, the test that must catch it).
@@ -212,9 +263,9 @@ def prepare(workdir: Path, modules: list[str], tests: list[str], deselect: list[
     section = f"""
 
 [tool.mutmut]
-source_paths = ["ship", "envs"]
+source_paths = {_toml_list([n for n in SOURCE_PATHS if (workdir / n).exists()])}
 only_mutate = {_toml_list(modules)}
-also_copy = ["configs", "agents", "README.md"]
+also_copy = {_toml_list([n for n in COPIED if n not in SOURCE_PATHS + ("tests", "pyproject.toml") and (workdir / n).exists()])}
 pytest_add_cli_args = ["-p", "no:cacheprovider", "-p", "no:randomly"]
 pytest_add_cli_args_test_selection = {_toml_list(tests + [a for d in deselect for a in ("--deselect", d)])}
 process_isolation = "forkserver"
@@ -226,11 +277,41 @@ timeout_multiplier = {TIMEOUT_MULTIPLIER}
         fh.write(section)
 
 
-def _run_mutmut(workdir: Path, max_children: int, no_compile: bool, mutants: list[str], log_name: str) -> int:
+def _mutant_compiler(workdir: Path, flags: dict[str, str]) -> str | None:
+    """A compiler wrapper in ``workdir`` that swaps the flags in ``flags`` (``{"-O3": "-O0"}``) while a mutant is under
+    test (``MUTANT_UNDER_TEST`` names one) and passes them unchanged otherwise (the clean run, mutmut's mapping of the
+    tests): the unmutated code is compiled as the project compiles it, once, into the shared cache, and a mutant's own
+    generated C is compiled cheaply. The cache names hash the C source and the project's flags, not the compiler."""
+    real = shutil.which(os.environ.get("CC", "gcc"))
+    if real is None:
+        return None
+    swaps = "".join(f'    [ "$a" = {json.dumps(a)} ] && a={json.dumps(b)}\n' for a, b in flags.items())
+    wrapper = workdir / "cc-mutant"
+    wrapper.write_text(f"""#!/bin/sh
+# tests/mutation.py: {real} with {flags} for a mutant's own generated C (MUTANT_UNDER_TEST names a mutant)
+case "$MUTANT_UNDER_TEST" in
+  *__mutmut_*)
+    for a do
+    shift
+{swaps}    set -- "$@" "$a"
+    done ;;
+esac
+exec {json.dumps(real)} "$@"
+""", encoding="utf-8")
+    wrapper.chmod(0o755)
+    return str(wrapper)
+
+
+def _run_mutmut(workdir: Path, max_children: int, no_compile: bool, mutants: list[str], log_name: str,
+                mutant_cflags: dict[str, str] | None = None) -> int:
     """``mutmut run`` in the snapshot ``workdir`` (all its mutants, or the ones named); mutmut's exit code."""
     env = dict(os.environ, TRAWLGYM_CACHE=str(workdir / "cache"), OMP_NUM_THREADS="1", PYTHONHASHSEED="0")
     if no_compile:
         env["CC"] = str(workdir / "no-such-compiler")
+    elif mutant_cflags:
+        cc = _mutant_compiler(workdir, mutant_cflags)
+        if cc is not None:
+            env["CC"] = cc
     cmd = [_mutmut(), "run", "--max-children", str(max_children), *mutants]
     with open(workdir / log_name, "w", encoding="utf-8") as log:
         code = subprocess.run(cmd, cwd=workdir, env=env, stdout=log, stderr=subprocess.STDOUT).returncode
@@ -393,7 +474,10 @@ def run_planted(workdir: Path, planted: list[tuple[str, str, str, str, str]] = P
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m tests.mutation", description=__doc__.split("\n\n")[0])
-    p.add_argument("--target", choices=sorted(TARGETS), required=False)
+    p.add_argument("--target", choices=sorted(TARGETS), required=False,
+                   help="force: ship/'s force modules; trawl: ship/trawl.py; envs: envs/ (without render.py, bench.py); "
+                        "mpc: mpc/ (without bench.py); agents: agents/ and agents/training/ (without the plots, "
+                        "the training bench and the Ray backends); the module docstring says why")
     p.add_argument("--planted", action="store_true",
                    help="instead of mutmut: plant the bugs of issue 12's table one by one and run the test meant to catch each")
     p.add_argument("--workdir", type=Path, default=None, help="snapshot folder (default $TMPDIR/trawlgym-mutation/<target>)")
@@ -454,14 +538,16 @@ def main(argv: list[str] | None = None) -> int:
         (workdir / SAMPLE_FILE).write_text(json.dumps(sample, indent=1, ensure_ascii=False), encoding="utf-8")
         print(f"running {len(drawn)} more mutants for a sample of {len(sample['names'])} of the {sample['population']} "
               f"not judged in the run in {workdir}", flush=True)
-        code = _run_mutmut(workdir, args.max_children, args.no_compile, drawn, "mutmut-sample.log")
+        code = _run_mutmut(workdir, args.max_children, args.no_compile, drawn, "mutmut-sample.log",
+                           target.get("mutant_cflags"))
         if code != 0:
             return code
         (workdir / "sample_runtime_s.txt").write_text(f"{time.time() - started:.1f}\n", encoding="utf-8")
     elif not args.report_only:
         prepare(workdir, modules, tests, deselect)
         print(f"mutating {len(modules)} module(s) against {len(tests)} test file(s) in {workdir}", flush=True)
-        code = _run_mutmut(workdir, args.max_children, args.no_compile, args.mutants, "mutmut.log")
+        code = _run_mutmut(workdir, args.max_children, args.no_compile, args.mutants, "mutmut.log",
+                           target.get("mutant_cflags"))
         if code != 0:
             return code
         (workdir / "runtime_s.txt").write_text(f"{time.time() - started:.1f}\n", encoding="utf-8")
