@@ -16,9 +16,10 @@ reference points into a cross current, and ``reset()`` gives back a fresh contro
    the water must point its water-relative velocity up-current: asin(c / V) = asin(0.75 / 1.5433) = 29.08 deg to
    starboard for ship 0, -29.08 deg for ship 1. The MPC's heading reference is that crab from the observer's current
    estimate (within 2 deg once the estimate settles, from 30 s on), and the realised heading is to starboard (ship 0)
-   and to port (ship 1) of the course, by at least 5 deg from 60 s on, mirror images within 3 deg on average
-   (the rest of the lateral balance is the thruster's and the hull's drift, so the realised crab is smaller than
-   the reference; measured about 15 deg), while both keep the line (|e| < 5 m after 60 s).
+   and to port (ship 1) of the course, by at least 5 deg from 60 s on and by a third of the crab (9.7 deg) on
+   average, mirror images within 3 deg on average (the rest of the lateral balance is the thruster's and the hull's
+   drift, so the realised crab is smaller than the reference; measured about 15 deg), while both keep the line
+   (|e| < 5 m after 60 s).
 3. ``reset()`` (issue 18 item 8): an episode run on a fresh controller, then again on the same controller after
    another episode in between, and once more right after: the actions are bit-identical (the wind filter's mean,
    the estimate, the plan and its age, the weather side and the counters used to survive a reset).
@@ -121,6 +122,9 @@ def test_the_crab_points_into_a_cross_current_from_either_beam():
     assert np.all(psi[60:, 0] > math.radians(5.0)), "from starboard: the bow must point to starboard of the course"
     assert np.all(psi[60:, 1] < -math.radians(5.0)), "from port: the bow must point to port of the course"
     assert abs(psi[60:, 0].mean() + psi[60:, 1].mean()) < math.radians(3.0)  # mirror images
+    # and the heading cost pulls it there: on average at least a third of the reference's crab (9.7 deg; with the
+    # reference's sign flipped by hand the thruster and the cross-track cost alone leave about 5.6 deg)
+    assert psi[60:, 0].mean() > crab / 3 and psi[60:, 1].mean() < -crab / 3
     assert np.abs(run["cross_track"][60:]).max() < 5.0
 
 
