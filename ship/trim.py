@@ -13,13 +13,25 @@ water's flow past the ship, and with it the gear's place astern of the towing po
 ``initial_distance`` along -(g - c)/V) and the gear's velocity (g), do not depend on the unknowns.
 
 The solve is a Newton iteration with limited steps, unrolled a fixed number of times into one CasADi
-expression and compiled (ship.codegen), so a batch of ships settles in one call. A ship whose balance needs
-more rudder than the vessel has, or a propeller rate outside the allowed range, or that does not converge,
-is reported as not settled (``Trim.settled``); the state returned for it is then the last iterate, clamped to
-the limits, which the caller should not use as an equilibrium.
+expression and compiled (ship.codegen), so a batch of ships settles in one call, started from no drift.
+
+In following and stern-quartering weather from BF 8-9 no balance lies near zero drift (the rudder and the warp
+both act at the stern, so the side load is held by the hull's lift alone, and crabbing turns more of the ship's
+side to the weather): the only balances are crabs of 30-55 deg, out of the Newton iteration's reach from zero
+drift. For the ships it leaves unsettled a second, slower solve scans the drift angle (SCAN_DRIFT_DEG): at each
+drift it solves the surge and yaw balance for rudder and rpm (a 2 x 2 Newton iteration on the compiled residual
+and Jacobian), brackets the sign changes of the sway acceleration and refines the bracket nearest the preferred
+drift with the full Newton iteration; the speed rules below are then applied the same way, each speed solved by
+the scan (``Trim.method`` says which solve settled a ship). The ships the first solve settles keep its answer
+bit for bit.
+
+A ship whose balance needs more rudder than the vessel has, or a propeller rate outside the allowed range, or
+that neither solve converges for, is reported as not settled (``Trim.settled``); the state returned for it is
+then the last iterate, clamped to the limits, which the caller should not use as an equilibrium.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from functools import lru_cache
@@ -55,6 +67,10 @@ class Trim:
     drift_deg: np.ndarray  # (N,) heading minus the direction of the velocity through the water (deg, > 0: bow to starboard)
     speed: np.ndarray  # (N,) speed through the water the ship settled at (m/s)
     torque_ratio: np.ndarray  # (N,) shaft torque over its rating at the trim
+    method: np.ndarray | None = None  # (N,) int: index into SETTLE_METHODS of the solve that settled the ship
+
+
+SETTLE_METHODS = ("none", "newton", "drift_scan")  # Trim.method: not settled, the compiled Newton, the drift scan
 
 
 def current_across(course: np.ndarray, current_north: np.ndarray, current_east: np.ndarray) -> np.ndarray:
@@ -157,10 +173,10 @@ def _flow(model: ShipModel, known: np.ndarray, env: np.ndarray) -> np.ndarray:
     return np.arctan2(known[:, 1] - ce, known[:, 0] - cn)
 
 
-def _solve_at(model: ShipModel, course: np.ndarray, speed: np.ndarray, env: np.ndarray, n0: np.ndarray,
-              guess: np.ndarray | None = None):
-    """One compiled solve at ``speed`` (N,) m/s through the water from the initial guess (N, 3) of (drift rad, delta
-    rad, n rev/s) (default: no drift, rudder amidships, ``n0``): (known inputs (N, 7), solution (N, 5))."""
+def _known_at(model: ShipModel, course: np.ndarray, speed: np.ndarray, env: np.ndarray, n0: np.ndarray,
+              guess: np.ndarray | None = None) -> np.ndarray:
+    """The known inputs (N, 7) of the compiled solve at ``speed`` (N,) m/s through the water from the initial guess
+    (N, 3) of (drift rad, delta rad, n rev/s) (default: no drift, rudder amidships, ``n0``)."""
     m = course.size
     cn, ce = _current(model, env)
     g = ground_velocity(course, speed, cn, ce)
@@ -168,8 +184,15 @@ def _solve_at(model: ShipModel, course: np.ndarray, speed: np.ndarray, env: np.n
     distance = model.trawl.initial_distance(speed, env[:, ENV_IDX["pull"]]) if model.trawl else np.zeros(m)
     flow = np.arctan2(w_e, w_n)
     start = np.column_stack([flow, np.zeros(m), n0]) if guess is None else guess + np.column_stack([flow, 0 * flow, 0 * flow])
-    known = np.column_stack([g[:, 0], g[:, 1], -distance * w_n, -distance * w_e, start])
-    return known, _compiled(model)(np.ascontiguousarray(known), np.zeros((m, 1)), env)
+    return np.column_stack([g[:, 0], g[:, 1], -distance * w_n, -distance * w_e, start])
+
+
+def _solve_at(model: ShipModel, course: np.ndarray, speed: np.ndarray, env: np.ndarray, n0: np.ndarray,
+              guess: np.ndarray | None = None):
+    """One compiled solve at ``speed`` (N,) m/s through the water from the initial guess (N, 3) of (drift rad, delta
+    rad, n rev/s) (default: no drift, rudder amidships, ``n0``): (known inputs (N, 7), solution (N, 5))."""
+    known = _known_at(model, course, speed, env, n0, guess)
+    return known, _compiled(model)(np.ascontiguousarray(known), np.zeros((course.size, 1)), env)
 
 
 SPEED_SEARCH_STEPS = 12  # bisections of the speed bracket: 2^-12 of it, under 1 mm/s
@@ -197,8 +220,28 @@ def settle(model: ShipModel, course: np.ndarray, speed: float, env: np.ndarray,
     lo, hi = rpm_range if rpm_range is not None else (0.0, model.limits.n_max)
     limit = math.inf if torque_limit is None else float(torque_limit)
     n0 = np.full(m, 0.5 * (lo + hi))
+    known, z, speeds = _speed_rules(model, course, speed, env, n0, lo, hi, limit, _solve_at)
+    settled = _settled(model, z, lo, hi, limit)
+    method = np.where(settled, SETTLE_METHODS.index("newton"), SETTLE_METHODS.index("none"))
+    redo = np.flatnonzero(~settled)
+    if redo.size:  # no balance near zero drift: scan the drift angle for these ships
+        k2, z2, v2 = _speed_rules(model, course[redo], speed, env[redo], n0[redo], lo, hi, limit, _scan_solve_at)
+        take = _settled(model, z2, lo, hi, limit)
+        better = redo[take]
+        known[better], z[better], speeds[better] = k2[take], z2[take], v2[take]
+        method[better] = SETTLE_METHODS.index("drift_scan")
+    trim = _trim(model, known, z, speeds, lo, hi, limit, env)
+    return dataclasses.replace(trim, method=method)
+
+
+def _speed_rules(model: ShipModel, course: np.ndarray, speed: float, env: np.ndarray, n0: np.ndarray, lo: float,
+                 hi: float, limit: float, solve) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The balances (known (N, 7), compiled solution (N, 5), speed (N,)) at ``speed`` where they keep within the rpm
+    range (lo, hi) and the torque limit, else at the speed (bisected) where the rate or torque reaches its limit
+    (settle's docstring), each speed solved by ``solve`` (_solve_at or _scan_solve_at)."""
+    m = course.size
     speeds = np.full(m, float(speed))
-    known, z = _solve_at(model, course, speeds, env, n0)
+    known, z = solve(model, course, speeds, env, n0)
 
     def too_fast(z):  # more rpm or torque than allowed
         return (z[:, 2] > hi) | (z[:, 4] > limit)
@@ -220,7 +263,7 @@ def settle(model: ShipModel, course: np.ndarray, speed: float, env: np.ndarray,
         for _ in range(SPEED_SEARCH_STEPS):
             mid = 0.5 * (a + b)
             guess = np.column_stack([good_z[:, 0] - _flow(model, good_k, env[ships]), good_z[:, 1], good_z[:, 2]])
-            k_mid, z_mid = _solve_at(model, course[ships], mid, env[ships], n0[ships], guess)
+            k_mid, z_mid = solve(model, course[ships], mid, env[ships], n0[ships], guess)
             ok = ~wrong(z_mid) & _balanced(model, z_mid)
             if faster:  # the smallest acceptable speed: ok -> look slower
                 a, b = np.where(ok, a, mid), np.where(ok, mid, b)
@@ -229,7 +272,122 @@ def settle(model: ShipModel, course: np.ndarray, speed: float, env: np.ndarray,
             good_k[ok], good_z[ok], good_v[ok] = k_mid[ok], z_mid[ok], mid[ok]
             found |= ok
         known[ships[found]], z[ships[found]], speeds[ships[found]] = good_k[found], good_z[found], good_v[found]
-    return _trim(model, known, z, speeds, lo, hi, limit, env)
+    return known, z, speeds
+
+
+# ------------------------------------------------------------------------------------------- the drift scan
+SCAN_DRIFT_DEG = np.arange(-72.0, 72.0 + 1e-9, 3.0)  # drift angles the scan solves the surge / yaw pair at (deg)
+PAIR_ITERATIONS = 16  # Newton iterations of the surge / yaw pair (rudder, rpm) at a fixed drift
+SCAN_CANDIDATES = 4  # sign changes of the sway acceleration refined per ship, nearest the preferred drift first
+CONTINUATION_DEG = 25.0  # a balance at a nearby speed is followed by the Newton iteration if it moves no further (deg)
+
+
+def _residual_batch_function(model: ShipModel) -> ca.Function:
+    """(x = known with the unknowns (psi, delta, n) in place of the guess, unused, p) -> (residual (3,), Jacobian
+    (3 x 3, column-major), Q / Q_rated): the trim equations at one point, for the scan's own iterations."""
+    res = _residual_function(model)
+    x = ca.SX.sym("x", len(_KNOWN))
+    unused = ca.SX.sym("unused", 1)
+    p = ca.SX.sym("p", len(ENVIRONMENT))
+    r, jac, torque = res(x[4:7], x, p)
+    return ca.Function("trim_point", [x, unused, p], [ca.vertcat(r, ca.vec(jac), torque)], ["x", "u", "p"], ["y"])
+
+
+@lru_cache(maxsize=8)
+def _compiled_point(model: ShipModel):
+    return compile_batch([_residual_batch_function(model)],
+                         cache_stem("trawlgym_trim_point", model.cfg.name, model.options.tag))[0]
+
+
+def _pair_solve(model: ShipModel, known: np.ndarray, env: np.ndarray) -> np.ndarray:
+    """Rudder and rate balancing surge and yaw at the headings known[:, 4] (kept), from the guesses known[:, 5:7]:
+    the points (N, 7) and their residual, Jacobian and torque (N, 13)."""
+    f = _compiled_point(model)
+    x = np.ascontiguousarray(known, dtype=np.float64)
+    unused = np.zeros((x.shape[0], 1))
+    lower = np.array([-model.limits.rudder_max - 0.2, N_FLOOR])
+    upper = np.array([model.limits.rudder_max + 0.2, 1.2 * model.limits.n_max])
+    limit = np.array(MAX_STEP[1:])
+    for k in range(PAIR_ITERATIONS):
+        y = f(x, unused, env)
+        jac = y[:, 3:12].reshape(-1, 3, 3).transpose(0, 2, 1)  # [ship, equation, unknown]
+        a, b, c, d = jac[:, 0, 1], jac[:, 0, 2], jac[:, 2, 1], jac[:, 2, 2]  # d(u, r)/d(delta, n)
+        ru, rr = y[:, 0], y[:, 2]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            det = a * d - b * c
+            step = np.column_stack([(d * ru - b * rr) / det, (a * rr - c * ru) / det])
+        step = np.where(np.isfinite(step), step, 0.0)
+        reach = limit * STEP_DECAY**k
+        x[:, 5:7] = np.clip(x[:, 5:7] - np.clip(step, -reach, reach), lower, upper)
+    return x, f(x, unused, env)
+
+
+def _scan_solve_at(model: ShipModel, course: np.ndarray, speed: np.ndarray, env: np.ndarray, n0: np.ndarray,
+                   guess: np.ndarray | None = None):
+    """_solve_at's answer, robustly: with a ``guess`` (N, 3) (a balance at a nearby speed) the compiled solve from it
+    where that converges within CONTINUATION_DEG of its drift, else (and without a guess) a scan of the drift angle
+    (module docstring) for the balance nearest the guess's drift (default: no drift); the solution is NaN where no
+    sign change of the sway acceleration refines to a balance."""
+    m = course.size
+    speed = np.broadcast_to(np.asarray(speed, dtype=np.float64), (m,))
+    known = _known_at(model, course, speed, env, n0)
+    z = np.full((m, 5), math.nan)
+    flow = _flow(model, known, env)
+    preferred = np.zeros(m) if guess is None else guess[:, 0]
+    scan = np.arange(m)
+    if guess is not None:  # continuation from the balance at a nearby speed
+        _, z_c = _solve_at(model, course, speed, env, n0, guess)
+        near = _balanced(model, z_c) & (np.abs(wrap_angle(numpy_ops, z_c[:, 0] - flow - preferred))
+                                        <= math.radians(CONTINUATION_DEG))
+        z[near] = z_c[near]
+        scan = np.flatnonzero(~near)
+    if scan.size:
+        z[scan] = _scan(model, course[scan], speed[scan], env[scan], n0[scan], known[scan], flow[scan], preferred[scan])
+    return known, z
+
+
+def _scan(model: ShipModel, course: np.ndarray, speed: np.ndarray, env: np.ndarray, n0: np.ndarray, known: np.ndarray,
+          flow: np.ndarray, preferred: np.ndarray) -> np.ndarray:
+    """The drift scan of _scan_solve_at: compiled solutions (N, 5), NaN where no bracket refines to a balance."""
+    m = course.size
+    z = np.full((m, 5), math.nan)
+    drifts = np.radians(SCAN_DRIFT_DEG)
+    g = drifts.size
+    points = np.repeat(known, g, axis=0)
+    points[:, 4] = np.repeat(flow, g) + np.tile(drifts, m)
+    points[:, 5], points[:, 6] = 0.0, np.repeat(n0, g)
+    points, y = _pair_solve(model, points, np.repeat(env, g, axis=0))
+    shape = (m, g)
+    delta, n = points[:, 5].reshape(shape), points[:, 6].reshape(shape)
+    dv = y[:, 1].reshape(shape)
+    paired = (np.fmax(np.abs(y[:, 0]), np.abs(y[:, 2])).reshape(shape) <= RESIDUAL_TOLERANCE) & np.isfinite(dv)
+    # brackets: neighbouring drifts where surge and yaw balance and the sway acceleration changes sign
+    bracket = paired[:, :-1] & paired[:, 1:] & (np.sign(dv[:, :-1]) != np.sign(dv[:, 1:]))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w = np.clip(dv[:, :-1] / (dv[:, :-1] - dv[:, 1:]), 0.0, 1.0)
+    root = drifts[:-1] + w * (drifts[1:] - drifts[:-1])
+    distance = np.where(bracket, np.abs(root - preferred[:, None]), np.inf)
+    order = np.argsort(distance, axis=1, kind="stable")
+    todo = np.ones(m, dtype=bool)
+    for c in range(min(SCAN_CANDIDATES, g - 1)):
+        j = order[:, c]
+        rows = np.flatnonzero(todo & np.isfinite(distance[np.arange(m), j]))
+        if rows.size == 0:
+            break
+        jr, wr = j[rows], w[rows, j[rows]]
+        start = np.column_stack([root[rows, jr],
+                                 delta[rows, jr] + wr * (delta[rows, jr + 1] - delta[rows, jr]),
+                                 n[rows, jr] + wr * (n[rows, jr + 1] - n[rows, jr])])
+        _, z_c = _solve_at(model, course[rows], speed[rows], env[rows], n0[rows], start)
+        ok = _balanced(model, z_c)
+        z[rows[ok]] = z_c[ok]
+        todo[rows[ok]] = False
+    return z
+
+
+def _settled(model: ShipModel, z: np.ndarray, lo: float, hi: float, limit: float) -> np.ndarray:
+    """Compiled solutions (N, 5) that are balances within the rudder, rpm and torque limits."""
+    return _balanced(model, z) & (z[:, 2] >= lo * (1 - 1e-9)) & (z[:, 2] <= hi * (1 + 1e-9)) & (z[:, 4] <= limit * (1 + 1e-9))
 
 
 def _balanced(model: ShipModel, z: np.ndarray) -> np.ndarray:
@@ -242,7 +400,7 @@ def _trim(model: ShipModel, known: np.ndarray, z: np.ndarray, speeds: np.ndarray
     """The Trim of the compiled solutions: the states, with the actuators clamped to their limits where unsettled."""
     psi, delta, n, residual, torque = z.T
     finite = np.isfinite(z).all(axis=1)
-    settled = (_balanced(model, z) & (n >= lo * (1 - 1e-9)) & (n <= hi * (1 + 1e-9)) & (torque <= limit * (1 + 1e-9)))
+    settled = _settled(model, z, lo, hi, limit)
     flow = _flow(model, known, env)
     psi = np.where(finite, psi, flow)
     delta = np.clip(np.where(finite, delta, 0.0), -model.limits.rudder_max, model.limits.rudder_max)
