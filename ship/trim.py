@@ -225,7 +225,7 @@ def settle(model: ShipModel, course: np.ndarray, speed: float, env: np.ndarray,
     method = np.where(settled, SETTLE_METHODS.index("newton"), SETTLE_METHODS.index("none"))
     redo = np.flatnonzero(~settled)
     if redo.size:  # no balance near zero drift: scan the drift angle for these ships
-        k2, z2, v2 = _speed_rules(model, course[redo], speed, env[redo], n0[redo], lo, hi, limit, _scan_solve_at)
+        k2, z2, v2 = _speed_rules(model, course[redo], speed, env[redo], n0[redo], lo, hi, limit, _scan_solve_at, True)
         take = _settled(model, z2, lo, hi, limit)
         better = redo[take]
         known[better], z[better], speeds[better] = k2[take], z2[take], v2[take]
@@ -235,10 +235,13 @@ def settle(model: ShipModel, course: np.ndarray, speed: float, env: np.ndarray,
 
 
 def _speed_rules(model: ShipModel, course: np.ndarray, speed: float, env: np.ndarray, n0: np.ndarray, lo: float,
-                 hi: float, limit: float, solve) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                 hi: float, limit: float, solve, steer_by_near: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The balances (known (N, 7), compiled solution (N, 5), speed (N,)) at ``speed`` where they keep within the rpm
     range (lo, hi) and the torque limit, else at the speed (bisected) where the rate or torque reaches its limit
-    (settle's docstring), each speed solved by ``solve`` (_solve_at or _scan_solve_at)."""
+    (settle's docstring), each speed solved by ``solve`` (_solve_at or _scan_solve_at). ``steer_by_near``: a speed
+    with only a near balance (residual <= NEAR_RESIDUAL; the scan's answer where the balance would need the rudder
+    amidships, where the rudder's slipstream factor switches sides) steers the bisection by its rpm and torque, but
+    is never the answer."""
     m = course.size
     speeds = np.full(m, float(speed))
     known, z = solve(model, course, speeds, env, n0)
@@ -265,10 +268,11 @@ def _speed_rules(model: ShipModel, course: np.ndarray, speed: float, env: np.nda
             guess = np.column_stack([good_z[:, 0] - _flow(model, good_k, env[ships]), good_z[:, 1], good_z[:, 2]])
             k_mid, z_mid = solve(model, course[ships], mid, env[ships], n0[ships], guess)
             ok = ~wrong(z_mid) & _balanced(model, z_mid)
+            side = ok | (~wrong(z_mid) & (z_mid[:, 3] <= NEAR_RESIDUAL)) if steer_by_near else ok
             if faster:  # the smallest acceptable speed: ok -> look slower
-                a, b = np.where(ok, a, mid), np.where(ok, mid, b)
+                a, b = np.where(side, a, mid), np.where(side, mid, b)
             else:  # the largest acceptable speed: ok -> look faster
-                a, b = np.where(ok, mid, a), np.where(ok, b, mid)
+                a, b = np.where(side, mid, a), np.where(side, b, mid)
             good_k[ok], good_z[ok], good_v[ok] = k_mid[ok], z_mid[ok], mid[ok]
             found |= ok
         known[ships[found]], z[ships[found]], speeds[ships[found]] = good_k[found], good_z[found], good_v[found]
@@ -278,7 +282,8 @@ def _speed_rules(model: ShipModel, course: np.ndarray, speed: float, env: np.nda
 # ------------------------------------------------------------------------------------------- the drift scan
 SCAN_DRIFT_DEG = np.arange(-72.0, 72.0 + 1e-9, 3.0)  # drift angles the scan solves the surge / yaw pair at (deg)
 PAIR_ITERATIONS = 16  # Newton iterations of the surge / yaw pair (rudder, rpm) at a fixed drift
-SCAN_CANDIDATES = 4  # sign changes of the sway acceleration refined per ship, nearest the preferred drift first
+SCAN_CANDIDATES = 6  # starts refined per ship (sway sign changes and least sway), nearest the preferred drift first
+NEAR_RESIDUAL = 1e-3  # m/s^2: a refined scan answer this close to a balance steers the speed search (_speed_rules)
 CONTINUATION_DEG = 25.0  # a balance at a nearby speed is followed by the Newton iteration if it moves no further (deg)
 
 
@@ -326,8 +331,8 @@ def _scan_solve_at(model: ShipModel, course: np.ndarray, speed: np.ndarray, env:
                    guess: np.ndarray | None = None):
     """_solve_at's answer, robustly: with a ``guess`` (N, 3) (a balance at a nearby speed) the compiled solve from it
     where that converges within CONTINUATION_DEG of its drift, else (and without a guess) a scan of the drift angle
-    (module docstring) for the balance nearest the guess's drift (default: no drift); the solution is NaN where no
-    sign change of the sway acceleration refines to a balance."""
+    (module docstring) for the balance nearest the guess's drift (default: no drift); where no start refines to a
+    balance, the nearest balance within NEAR_RESIDUAL found (not balanced), else NaN."""
     m = course.size
     speed = np.broadcast_to(np.asarray(speed, dtype=np.float64), (m,))
     known = _known_at(model, course, speed, env, n0)
@@ -348,7 +353,8 @@ def _scan_solve_at(model: ShipModel, course: np.ndarray, speed: np.ndarray, env:
 
 def _scan(model: ShipModel, course: np.ndarray, speed: np.ndarray, env: np.ndarray, n0: np.ndarray, known: np.ndarray,
           flow: np.ndarray, preferred: np.ndarray) -> np.ndarray:
-    """The drift scan of _scan_solve_at: compiled solutions (N, 5), NaN where no bracket refines to a balance."""
+    """The drift scan of _scan_solve_at: compiled solutions (N, 5); where no start refines to a balance, the nearest
+    within NEAR_RESIDUAL, else NaN."""
     m = course.size
     z = np.full((m, 5), math.nan)
     drifts = np.radians(SCAN_DRIFT_DEG)
@@ -361,28 +367,38 @@ def _scan(model: ShipModel, course: np.ndarray, speed: np.ndarray, env: np.ndarr
     delta, n = points[:, 5].reshape(shape), points[:, 6].reshape(shape)
     dv = y[:, 1].reshape(shape)
     paired = (np.fmax(np.abs(y[:, 0]), np.abs(y[:, 2])).reshape(shape) <= RESIDUAL_TOLERANCE) & np.isfinite(dv)
-    # brackets: neighbouring drifts where surge and yaw balance and the sway acceleration changes sign
+    # candidates: neighbouring drifts where surge and yaw balance and the sway acceleration changes sign (started at
+    # the linear interpolation), and drifts where its size is least (a sway balance that touches zero between two
+    # drifts of the grid, with no sign change to show)
     bracket = paired[:, :-1] & paired[:, 1:] & (np.sign(dv[:, :-1]) != np.sign(dv[:, 1:]))
     with np.errstate(divide="ignore", invalid="ignore"):
         w = np.clip(dv[:, :-1] / (dv[:, :-1] - dv[:, 1:]), 0.0, 1.0)
-    root = drifts[:-1] + w * (drifts[1:] - drifts[:-1])
-    distance = np.where(bracket, np.abs(root - preferred[:, None]), np.inf)
+    w = np.where(bracket, w, 0.0)
+    size = np.where(paired, np.abs(dv), np.inf)
+    least = np.zeros(shape, dtype=bool)
+    least[:, 1:-1] = paired[:, 1:-1] & (size[:, 1:-1] <= size[:, :-2]) & (size[:, 1:-1] <= size[:, 2:])
+    start = np.concatenate([_between(drifts, delta, n, w), np.stack([np.broadcast_to(drifts, shape), delta, n], -1)], 1)
+    distance = np.where(np.concatenate([bracket, least], 1), np.abs(start[:, :, 0] - preferred[:, None]), np.inf)
     order = np.argsort(distance, axis=1, kind="stable")
     todo = np.ones(m, dtype=bool)
-    for c in range(min(SCAN_CANDIDATES, g - 1)):
+    for c in range(min(SCAN_CANDIDATES, order.shape[1])):
         j = order[:, c]
         rows = np.flatnonzero(todo & np.isfinite(distance[np.arange(m), j]))
         if rows.size == 0:
             break
-        jr, wr = j[rows], w[rows, j[rows]]
-        start = np.column_stack([root[rows, jr],
-                                 delta[rows, jr] + wr * (delta[rows, jr + 1] - delta[rows, jr]),
-                                 n[rows, jr] + wr * (n[rows, jr + 1] - n[rows, jr])])
-        _, z_c = _solve_at(model, course[rows], speed[rows], env[rows], n0[rows], start)
+        _, z_c = _solve_at(model, course[rows], speed[rows], env[rows], n0[rows], start[rows, j[rows]])
         ok = _balanced(model, z_c)
-        z[rows[ok]] = z_c[ok]
+        near = ~ok & np.isfinite(z_c).all(axis=1) & (z_c[:, 3] <= NEAR_RESIDUAL) & ~(z[rows, 3] <= z_c[:, 3])
+        z[rows[ok | near]] = z_c[ok | near]  # a balance, or the nearest one yet
         todo[rows[ok]] = False
     return z
+
+
+def _between(drifts: np.ndarray, delta: np.ndarray, n: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """(N, G - 1, 3): (drift, delta, n) the fraction ``w`` (N, G - 1) of the way from each grid drift to the next."""
+    def lerp(a):
+        return a[..., :-1] + w * (a[..., 1:] - a[..., :-1])
+    return np.stack([lerp(np.broadcast_to(drifts, delta.shape)), lerp(delta), lerp(n)], -1)
 
 
 def _settled(model: ShipModel, z: np.ndarray, lo: float, hi: float, limit: float) -> np.ndarray:

@@ -158,6 +158,89 @@ def test_the_trim_holds_and_a_straight_ahead_start_does_not(model):
     assert offsets[0] < 2.0 and offsets[1] > 10 * offsets[0], offsets
 
 
+# ------------------------------------------------------------------------------------------- following seas (issue 17.5)
+# BF 9 from the starboard quarter / astern: wind from 160 deg, waves from 130 deg, current from north, course north.
+# No balance lies near zero drift; the compiled Newton iteration (the trim's first solve) does not settle the ship.
+FOLLOWING = (160.0, 130.0, 0.0)
+
+
+def _weather_from(model, beaufort: int, wind_deg: float, wave_deg: float, current_deg: float):
+    mean = resolve_weather(load_scenario(f"bf{beaufort}"), model)
+    w = dataclasses.replace(mean, wind_from=math.radians(wind_deg), wave_from=math.radians(wave_deg),
+                            current_from=math.radians(current_deg))
+    return w.environment(1)
+
+
+def _mirrored(deg: float) -> float:
+    return (360.0 - deg) % 360.0
+
+
+def test_following_sea_the_newton_leaves_unsettled_settles_crabbed_at_the_rpm_floor(model):
+    """BF 9 from the starboard quarter: the first, compiled Newton solve finds no balance (Trim.method says the drift
+    scan settled it); the state is an equilibrium of the numpy model (every acceleration, the gear's included, below
+    1e-5, evaluated here on the numpy path: the solve ran compiled CasADi), crabbed 30-55 deg into the weather (bow to
+    starboard, issue 17 item 5: 32-53 deg), at the lowest rpm and faster than 3 kn (less than 76 rpm would do at 3 kn),
+    within the torque limit and the rudder's reach."""
+    from ship.trim import SETTLE_METHODS
+
+    env = _weather_from(model, 9, *FOLLOWING)
+    trim = settle(model, np.zeros(1), SPEED, env, RPM, 0.95)
+    assert trim.settled[0] and SETTLE_METHODS[trim.method[0]] == "drift_scan"
+    d, ratio = _accelerations(model, trim.state, env)
+    for name, scale in (("u", 1.0), ("v", 1.0), ("r", model.lpp), ("gear_vx", 1.0), ("gear_vy", 1.0)):
+        assert abs(d[name][0] * scale) < 1e-5, name
+    assert d["y"][0] == pytest.approx(0.0, abs=1e-9)  # along the northward course
+    assert 30.0 <= trim.drift_deg[0] <= 55.0
+    s = trim.state[0]
+    assert RPM[0] <= s[IDX["n"]] <= RPM[0] * (1 + 1e-3)  # at the rpm floor
+    assert trim.speed[0] > SPEED and ratio[0] <= 0.95 and ratio[0] == pytest.approx(trim.torque_ratio[0], rel=1e-9)
+    assert 0.0 < s[IDX["delta"]] <= model.limits.rudder_max
+    ur = s[IDX["u"]] - env[0, ENV_IDX["current_north"]] * math.cos(s[IDX["psi"]])
+    vr = s[IDX["v"]] + env[0, ENV_IDX["current_north"]] * math.sin(s[IDX["psi"]])
+    assert math.hypot(ur, vr) == pytest.approx(trim.speed[0], rel=1e-9)
+
+
+def test_following_quarter_balances_mirror_port_and_starboard(model):
+    """The port-quarter case mirrored about the course (directions from 360 deg minus the starboard case's): the same
+    crab the other way, the same speed and rpm, the rudder mirrored (the single screw's wheel effect moves it by a
+    little); both settled by the drift scan."""
+    starboard = settle(model, np.zeros(1), SPEED, _weather_from(model, 9, *FOLLOWING), RPM, 0.95)
+    port = settle(model, np.zeros(1), SPEED, _weather_from(model, 9, *map(_mirrored, FOLLOWING)), RPM, 0.95)
+    assert starboard.settled[0] and port.settled[0] and starboard.method[0] == port.method[0]
+    assert port.drift_deg[0] == pytest.approx(-starboard.drift_deg[0], abs=0.5)
+    assert port.speed[0] == pytest.approx(starboard.speed[0], rel=2e-3)
+    assert port.state[0, IDX["n"]] == pytest.approx(starboard.state[0, IDX["n"]], rel=1e-3)
+    assert port.state[0, IDX["delta"]] < 0 < starboard.state[0, IDX["delta"]]
+    assert port.state[0, IDX["delta"]] == pytest.approx(-starboard.state[0, IDX["delta"]], abs=math.radians(2.0))
+
+
+def test_the_drift_scan_leaves_the_newton_settled_ships_bit_identical(model):
+    """A batch with a ship the first solve settles (BF 8 on the beam) and one it does not (the following sea): the
+    first ship's trim is the same to the last bit as that ship's alone, and Trim.method tells the two apart."""
+    from ship.trim import SETTLE_METHODS
+
+    beam = _weather(model, 8, 90, 90)
+    both = settle(model, np.zeros(2), SPEED, np.vstack([beam, _weather_from(model, 9, *FOLLOWING)]), RPM, 0.95)
+    alone = settle(model, np.zeros(1), SPEED, beam, RPM, 0.95)
+    assert both.settled.all() and [SETTLE_METHODS[k] for k in both.method] == ["newton", "drift_scan"]
+    assert np.array_equal(both.state[0], alone.state[0]) and both.speed[0] == alone.speed[0]
+
+
+def test_the_following_sea_balance_holds_in_the_plant(model):
+    """The plant stepped 120 s with the drift-scan trim's rudder and rpm held, the heading first put 1 deg off: the
+    ship comes back to its crab (within 0.3 deg) and stays within 3 m of the line: a balance the plant keeps."""
+    env = _weather_from(model, 9, *FOLLOWING)
+    trim = settle(model, np.zeros(1), SPEED, env, RPM, 0.95)
+    sim = Simulator(model)
+    state = trim.state.copy()
+    state[0, IDX["psi"]] += math.radians(1.0)
+    cmd = np.array([[state[0, IDX["delta"]], state[0, IDX["n"]], 0.0, 0.0]])
+    for _ in range(120):
+        state = sim.control_step(state, cmd, env)
+    assert abs(state[0, IDX["y"]]) < 3.0
+    assert abs(state[0, IDX["psi"]] - trim.state[0, IDX["psi"]]) < math.radians(0.3)
+
+
 # ------------------------------------------------------------------------------------------- the settled start
 def _beam_core(settled: bool, n: int = 4, **initial):
     from envs.config import load_env_config
