@@ -15,15 +15,18 @@ water's flow past the ship, and with it the gear's place astern of the towing po
 The solve is a Newton iteration with limited steps, unrolled a fixed number of times into one CasADi
 expression and compiled (ship.codegen), so a batch of ships settles in one call, started from no drift.
 
-In following and stern-quartering weather from BF 8-9 no balance lies near zero drift (the rudder and the warp
-both act at the stern, so the side load is held by the hull's lift alone, and crabbing turns more of the ship's
-side to the weather): the only balances are crabs of 30-55 deg, out of the Newton iteration's reach from zero
-drift. For the ships it leaves unsettled a second, slower solve scans the drift angle (SCAN_DRIFT_DEG): at each
-drift it solves the surge and yaw balance for rudder and rpm (a 2 x 2 Newton iteration on the compiled residual
-and Jacobian), brackets the sign changes of the sway acceleration and refines the bracket nearest the preferred
-drift with the full Newton iteration; the speed rules below are then applied the same way, each speed solved by
-the scan (``Trim.method`` says which solve settled a ship). The ships the first solve settles keep its answer
-bit for bit.
+In following and stern-quartering weather of BF 9 (3.6 % of the task's random BF 9 draws, none of BF 6-8) that
+iteration does not converge: the rudder and the warp both act at the stern, so the side load is held by the hull's
+lift alone, and the sway acceleration is nearly flat in the drift angle about zero; its nearest sign change is at crabs
+of 13-51 deg (median 33; ship.studies.settled_fraction). For the ships the first solve leaves unsettled a second,
+slower solve scans the drift angle (SCAN_DRIFT_DEG): at each drift it solves the surge and yaw balance for rudder
+and rpm (a 2 x 2 Newton iteration on the compiled residual and Jacobian), and refines the sign changes of the sway
+acceleration (and the drifts where it is least) nearest the preferred drift with the full Newton iteration. The
+speed rules below are applied the same way, each trial speed solved from the balance at the last one (the Newton
+iteration, CONTINUATION_DEG) or, where that moves away, by a new scan. A balance that would need the rudder exactly
+amidships does not exist in the model (the slipstream factor K_2 switches with the rudder's side, ship.rudder: a
+step in the yaw moment); such a near balance (NEAR_RESIDUAL) steers the speed search but is never the answer.
+``Trim.method`` says which solve settled a ship; the ships the first solve settles keep its answer bit for bit.
 
 A ship whose balance needs more rudder than the vessel has, or a propeller rate outside the allowed range, or
 that neither solve converges for, is reported as not settled (``Trim.settled``); the state returned for it is
@@ -304,7 +307,7 @@ def _compiled_point(model: ShipModel):
                          cache_stem("trawlgym_trim_point", model.cfg.name, model.options.tag))[0]
 
 
-def _pair_solve(model: ShipModel, known: np.ndarray, env: np.ndarray) -> np.ndarray:
+def _pair_solve(model: ShipModel, known: np.ndarray, env: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Rudder and rate balancing surge and yaw at the headings known[:, 4] (kept), from the guesses known[:, 5:7]:
     the points (N, 7) and their residual, Jacobian and torque (N, 13)."""
     f = _compiled_point(model)
@@ -368,15 +371,15 @@ def _scan(model: ShipModel, course: np.ndarray, speed: np.ndarray, env: np.ndarr
     dv = y[:, 1].reshape(shape)
     paired = (np.fmax(np.abs(y[:, 0]), np.abs(y[:, 2])).reshape(shape) <= RESIDUAL_TOLERANCE) & np.isfinite(dv)
     # candidates: neighbouring drifts where surge and yaw balance and the sway acceleration changes sign (started at
-    # the linear interpolation), and drifts where its size is least (a sway balance that touches zero between two
-    # drifts of the grid, with no sign change to show)
+    # the linear interpolation), and drifts where its size is least and below NEAR_RESIDUAL (a sway balance that
+    # touches zero between two drifts of the grid, with no sign change to show)
     bracket = paired[:, :-1] & paired[:, 1:] & (np.sign(dv[:, :-1]) != np.sign(dv[:, 1:]))
     with np.errstate(divide="ignore", invalid="ignore"):
         w = np.clip(dv[:, :-1] / (dv[:, :-1] - dv[:, 1:]), 0.0, 1.0)
     w = np.where(bracket, w, 0.0)
     size = np.where(paired, np.abs(dv), np.inf)
     least = np.zeros(shape, dtype=bool)
-    least[:, 1:-1] = paired[:, 1:-1] & (size[:, 1:-1] <= size[:, :-2]) & (size[:, 1:-1] <= size[:, 2:])
+    least[:, 1:-1] = (size[:, 1:-1] <= NEAR_RESIDUAL) & (size[:, 1:-1] <= size[:, :-2]) & (size[:, 1:-1] <= size[:, 2:])
     start = np.concatenate([_between(drifts, delta, n, w), np.stack([np.broadcast_to(drifts, shape), delta, n], -1)], 1)
     distance = np.where(np.concatenate([bracket, least], 1), np.abs(start[:, :, 0] - preferred[:, None]), np.inf)
     order = np.argsort(distance, axis=1, kind="stable")

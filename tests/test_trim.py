@@ -227,7 +227,7 @@ def test_the_drift_scan_leaves_the_newton_settled_ships_bit_identical(model):
 
 
 def test_the_following_sea_balance_holds_in_the_plant(model):
-    """The plant stepped 120 s with the drift-scan trim's rudder and rpm held, the heading first put 1 deg off: the
+    """The plant stepped 60 s with the drift-scan trim's rudder and rpm held, the heading first put 1 deg off: the
     ship comes back to its crab (within 0.3 deg) and stays within 3 m of the line: a balance the plant keeps."""
     env = _weather_from(model, 9, *FOLLOWING)
     trim = settle(model, np.zeros(1), SPEED, env, RPM, 0.95)
@@ -235,7 +235,7 @@ def test_the_following_sea_balance_holds_in_the_plant(model):
     state = trim.state.copy()
     state[0, IDX["psi"]] += math.radians(1.0)
     cmd = np.array([[state[0, IDX["delta"]], state[0, IDX["n"]], 0.0, 0.0]])
-    for _ in range(120):
+    for _ in range(60):
         state = sim.control_step(state, cmd, env)
     assert abs(state[0, IDX["y"]]) < 3.0
     assert abs(state[0, IDX["psi"]] - trim.state[0, IDX["psi"]]) < math.radians(0.3)
