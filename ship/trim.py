@@ -406,7 +406,8 @@ def _between(drifts: np.ndarray, delta: np.ndarray, n: np.ndarray, w: np.ndarray
 
 def _settled(model: ShipModel, z: np.ndarray, lo: float, hi: float, limit: float) -> np.ndarray:
     """Compiled solutions (N, 5) that are balances within the rudder, rpm and torque limits."""
-    return _balanced(model, z) & (z[:, 2] >= lo * (1 - 1e-9)) & (z[:, 2] <= hi * (1 + 1e-9)) & (z[:, 4] <= limit * (1 + 1e-9))
+    return (_balanced(model, z) & (z[:, 2] >= lo * (1 - 1e-9)) & (z[:, 2] <= hi * (1 + 1e-9))
+            & (z[:, 4] <= limit * (1 + 1e-9)))
 
 
 def _balanced(model: ShipModel, z: np.ndarray) -> np.ndarray:

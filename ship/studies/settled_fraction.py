@@ -136,7 +136,8 @@ def _scenario(beaufort: int):
     try:
         scenario = load_scenario(f"bf{beaufort}")
     except ConfigError:
-        raise ValueError(f"--beaufort {beaufort}: no scenario 'bf{beaufort}' in configs/scenarios (the task has BF 6-9)") from None
+        raise ValueError(f"--beaufort {beaufort}: no scenario 'bf{beaufort}' in configs/scenarios "
+                         "(the task has BF 6-9)") from None
     if scenario.beaufort != beaufort:
         raise ValueError(f"--beaufort {beaufort}: scenario 'bf{beaufort}' is Beaufort {scenario.beaufort}")
     return scenario
@@ -156,7 +157,8 @@ def text(result: dict) -> str:
                  f"{pct(result['newton_fraction'])} (95 % Wilson interval {pct(lo)} - {pct(hi)})")
     lines.append("settled by:            " + ", ".join(f"{k} {v}" for k, v in result["methods"].items() if k != "none")
                  + f"; not settled {result['methods']['none']}")
-    for key, label, unit in (("drift_scan_crab_deg", "drift-scan crab", "deg"), ("drift_scan_speed_kn", "drift-scan speed", "kn")):
+    for key, label, unit in (("drift_scan_crab_deg", "drift-scan crab", "deg"),
+                             ("drift_scan_speed_kn", "drift-scan speed", "kn")):
         s = result[key]
         if s is not None:
             lines.append(f"{label + ':':23s}{s['min']:.2f} - {s['max']:.2f} {unit} (median {s['median']:.2f})")
