@@ -58,12 +58,15 @@ def test_ci_setup_installs_through_the_constraints():
 
 
 def _metrics_without_timings(runs) -> list[dict]:
-    """Every episode's metrics and the controller's counters, leaving out what measures time (decision times)."""
+    """Every episode's metrics but the wall-clock ones (agents.results.TIMING_METRICS: decision times), and the
+    controller's counters (all of them: counts, the solve timeouts among them)."""
+    from agents.results import TIMING_METRICS
+
     out = []
     for run in runs:
-        out.append({k: v for k, v in run.diagnostics.items() if "time" not in k and not k.endswith("_s")})
+        out.append(dict(run.diagnostics))
         for r in run.episodes:
-            out.append({k: v for k, v in r.metrics.items() if "decision" not in k})
+            out.append({k: v for k, v in r.metrics.items() if k not in TIMING_METRICS})
     return out
 
 
@@ -77,24 +80,33 @@ def cpu_hogs():
         p.wait()
 
 
-def test_benchmark_metrics_do_not_depend_on_the_machines_load(cpu_hogs):
-    """The smoke suite with the torque-constrained MPC, once with the two CPU hogs running (started by the fixture)
-    and once after they were stopped: identical metrics and counters (timeouts included) in every episode."""
+SMALL_SUITE = {"name": "determinism", "description": "BF 8 beam, one seed, 60 s", "env": "trackkeeping",
+               "scenarios": ["bf8"], "directions": {"beam": {"wind_deg": 90, "waves_deg": 90, "current_deg": 90}},
+               "seeds": [1], "duration_s": 60, "settle_s": 30, "max_batch": 64}
+
+
+def test_benchmark_metrics_do_not_depend_on_the_machines_load(cpu_hogs, tmp_path):
+    """A BF 8 beam episode with the torque-constrained MPC, once with the two CPU hogs running (started by the
+    fixture: load 3 and more on the 2 cores) and once after they were stopped: identical metrics and counters
+    (timeouts included) in every episode. The one-ship timing probe is off: it measures time, nothing else."""
+    import yaml
+
     from agents.runner import run_controller
     from agents.suite import load_suite
 
-    suite = load_suite("smoke")
+    (tmp_path / "determinism.yaml").write_text(yaml.safe_dump(SMALL_SUITE))
+    suite = load_suite(tmp_path / "determinism.yaml")
     assert all(p.poll() is None for p in cpu_hogs)
-    loaded = [run_controller("mpc", suite)]
+    loaded = [run_controller("mpc", suite, one_ship_calls=0)]
     assert all(p.poll() is None for p in cpu_hogs)  # the hogs ran for the whole loaded run
     for p in cpu_hogs:
         p.kill()
         p.wait()
-    quiet = [run_controller("mpc", suite)]
+    quiet = [run_controller("mpc", suite, one_ship_calls=0)]
     a, b = _metrics_without_timings(loaded), _metrics_without_timings(quiet)
-    assert len(a) == 1 + len(suite.episodes)
+    assert len(a) == 1 + len(suite.episodes) == 2
     assert a == b
-    assert loaded[0].diagnostics["timeouts"] == 0 and loaded[0].diagnostics["samples"] > 0
+    assert loaded[0].diagnostics["timeouts"] == 0 and loaded[0].diagnostics["samples"] == 60
 
 
 # ------------------------------------------------------------------------------------------- portable numerics
