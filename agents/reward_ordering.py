@@ -158,7 +158,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         p.error(f"--suite: '{args.suite}' is a composite suite ({', '.join(suite.conditions)}): name one of its parts")
     names = [n.strip() for n in args.controllers.split(",") if n.strip()]
     t0 = time.perf_counter()
-    runs = [run_controller(name, suite) for name in names]
+    runs = [run_controller(name, suite, one_ship_calls=0) for name in names]
     limits = time_limits(suite)
     probe = TrackKeepingVectorEnv(1, config=suite.env_config).core
     per_controller = {run.name: episode_rows(run, limits, suite, probe.speed, probe.corridor) for run in runs}

@@ -121,3 +121,63 @@ def _no_sb3_folders_in_the_temp_dir():
     if mine:
         pytest.fail("SB3 made its default log folder in the temp dir (give the model a logger: tmp_path or "
                     "Logger(None, [])): " + "; ".join(f"{test} -> {path}" for test, path in mine), pytrace=False)
+
+
+# Tests that take more than about 10 s on an idle core (measured with --durations): whole episode suites, closed-loop
+# MPC runs, the paper's manoeuvres, compiles of the large propeller charts, rendering many frames, training runs.
+# They carry the ``slow`` marker (pyproject.toml): ``pytest -m "not slow"`` is the quick loop while editing (about a
+# minute); CI and the README's test command run everything. Node ids without parameters: every case of the test.
+SLOW_TESTS = (
+    "tests/test_env_task.py::test_reward_orders_the_scripted_controllers_on_the_default_suite",
+    "tests/test_reproducibility.py::test_benchmark_metrics_do_not_depend_on_the_machines_load",
+    "tests/test_propulsors.py::test_other_twin_inflow_models_run",
+    "tests/test_propulsors.py::test_bemt_chart_route_for_the_trawler",
+    "tests/test_propulsors.py::test_S4_side_force_widens_the_turn",
+    "tests/test_force_values.py::test_oblique_chart_inflow_by_hand",
+    "tests/test_force_values.py::test_oblique_chart_inflow_of_a_twin_screw_in_a_turn",
+    "tests/test_env_defects.py::test_along_track_and_waypoint_distance_stay_in_range",
+    "tests/test_env_defects.py::test_sb3_logs_episodes_without_a_vec_monitor",
+    "tests/test_env_defects.py::test_vector_env_pickles_mid_episode",
+    "tests/test_env_defects.py::test_pickle_and_deepcopy_give_identical_trajectories",
+    "tests/test_env_tools.py::test_bench_command_line",
+    "tests/test_env_tools.py::test_human_mode_with_a_display_shows_the_frames_in_one_window",
+    "tests/test_env_tools.py::test_renderers_are_closed_and_remade",
+    "tests/test_envs.py::test_render_rgb_array_and_headless_human",
+    "tests/test_envs.py::test_random_action_soak",
+    "tests/test_envs.py::test_gymnasium_check_env",
+    "tests/test_envs.py::test_sb3_adapter_same_step_reset_and_ppo_smoke",
+    "tests/test_mpc_closed_loop.py",
+    "tests/test_mpc.py::test_the_mpc_controller_steers_a_batch_in_the_env",
+    "tests/test_mpc.py::test_ipopt_is_the_robust_alternative_for_every_sample",
+    "tests/test_weather.py::test_T10_wind_models_give_similar_sway",
+    "tests/test_weather.py::test_strong_rudder_is_not_an_inoue_artefact",
+    "tests/test_weather.py::test_T9_slipstream_sensitivity_gives_bf8",
+    "tests/test_plant.py::test_S1_torque_rises_in_the_turn_at_constant_rpm",
+    "tests/test_trawl.py::test_slack_to_taut_peak_is_the_physics",
+    "tests/test_trawl.py::test_steady_pull_at_3_kn_is_40_t",
+    "tests/test_trawl.py::test_haul_turn_radius_is_one_the_gear_follows",
+    "tests/test_trawler.py::test_T3_thruster_alone_turns_the_ship_monotone_in_thrust",
+    "tests/test_trawler.py::test_T2_paper_pull_form_turning",
+    "tests/test_kvlcc2.py",
+    "tests/test_imo.py",
+    "tests/test_ray_backend.py",
+    "tests/test_train_cli.py",
+    "tests/test_generalisation_suite.py::test_evaluate_cli_on_a_composite_suite",
+    "tests/test_bemt.py::test_cli_json",
+)
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark SLOW_TESTS ``slow``; a listed id that matches no collected test fails the run (a renamed test must not
+    silently leave the list)."""
+    matched = set()
+    for item in items:
+        base = item.nodeid.split("[", 1)[0]
+        for slow in SLOW_TESTS:
+            if base == slow or item.nodeid.startswith(slow + "::") or (slow.endswith(".py") and base.startswith(slow + "::")):
+                item.add_marker(pytest.mark.slow)
+                matched.add(slow)
+    files = {item.nodeid.split("::", 1)[0] for item in items}
+    stale = [s for s in SLOW_TESTS if s not in matched and s.split("::", 1)[0] in files]
+    if stale and not config.getoption("keyword") and not config.getoption("markexpr"):
+        raise pytest.UsageError(f"tests/conftest.py SLOW_TESTS names tests that do not exist: {stale}")

@@ -221,7 +221,7 @@ def test_reward_orders_the_scripted_controllers_on_the_default_suite():
     suite = load_suite("default")
     limits = time_limits(suite)
     core = TrackKeepingVectorEnv(1, config=suite.env_config).core
-    per = {name: episode_rows(run_controller(name, suite), limits, suite, core.speed, core.corridor) for name in CONTROLLERS}
+    per = {name: episode_rows(run_controller(name, suite, one_ship_calls=0), limits, suite, core.speed, core.corridor) for name in CONTROLLERS}
     rows = {name: summary(r) for name, r in per.items()}
     assert mean_order_ok(rows) == []
     pairs = pairwise(per)

@@ -132,7 +132,7 @@ def test_each_part_runs_inside_the_composite_as_it_runs_alone(runs, composite):
     assert [r.episode for r in run.episodes] == suite.episodes and run.act_errors == 0
     got = iter(run.episodes)
     for name in ("straight", "turn"):
-        alone = run_controller("zero", load_suite(composite.parent / f"{name}.yaml"))
+        alone = run_controller("zero", load_suite(composite.parent / f"{name}.yaml"), one_ship_calls=0)
         for a in alone.episodes:
             b = next(got)
             assert (b.episode.condition, b.episode.seed, b.episode.weather) == (name, a.episode.seed, a.episode.weather)
