@@ -31,6 +31,8 @@ the trim finds no balance for (about 2 % of BF 9 episodes; reset info ``settled`
                              percentile: the controller's own per-ship time (last_decision_s) or the batched act
                              call / N (agents.runner; the one-ship figure is the runner's probe, agents.results)
     duration_s, clipped_actions (count over the episode)
+    settled_start            1 if the reset found the ship's balance in its weather (reset info ``settled``), else 0: its
+                             mean over a BF is the settled fraction (ship.trim; the rest start straight ahead)
 
 ``METRICS`` lists them with units and whether lower is better (for tables and plots).
 """
@@ -68,6 +70,7 @@ METRICS: tuple[Metric, ...] = (
     Metric("decision_ms_p99", "ms", "decision time per ship in a batch, p99", True),
     Metric("duration_s", "s", "episode duration", False),
     Metric("clipped_actions", "-", "clipped action components", True),
+    Metric("settled_start", "-", "settled start", False),
 )
 METRIC_NAMES = tuple(m.name for m in METRICS)
 METRIC_LABELS = {m.name: f"{m.label} ({m.unit})" if m.unit != "-" else m.label for m in METRICS}  # for tables, plots
@@ -79,7 +82,8 @@ class Trajectory:
 
     time_s, cross_track_m, speed_through_water_m_s, shaft_torque_ratio, thruster_power_ratio, rudder_rad, reward,
     cost (s over rated in step k), decision_s (compute time of the decision before step k, per ship); rudder0_rad:
-    the rudder at the start; success, corridor_exit (at the end); clipped_actions (episode total).
+    the rudder at the start; success, corridor_exit (at the end); clipped_actions (episode total); settled_start:
+    the reset found the ship's balance in its weather (reset info ``settled``).
     """
 
     time_s: np.ndarray
@@ -95,6 +99,7 @@ class Trajectory:
     success: bool = False
     corridor_exit: bool = False
     clipped_actions: int = 0
+    settled_start: bool = True
 
 
 def _rms(x: np.ndarray) -> float:
@@ -136,4 +141,5 @@ def episode_metrics(tr: Trajectory, speed_m_s: float, settle_s: float, dt_s: flo
         "decision_ms_p99": float(np.percentile(ms, 99)) if ms.size else math.nan,
         "duration_s": duration,
         "clipped_actions": float(tr.clipped_actions),
+        "settled_start": float(bool(tr.settled_start)),
     }

@@ -51,7 +51,7 @@ SUMMARY_METRICS = tuple(m for m in METRIC_NAMES if m not in TIMING_METRICS)
 TIMING_COLUMNS = ("decision_ms_one_ship_median", "decision_ms_one_ship_p99", "decision_one_ship_calls",
                   "decision_ms_batched_per_ship_median", "decision_ms_batched_per_ship_p99")
 TABLE_METRICS = ("rms_cross_track_m", "rms_cross_track_steady_m", "max_cross_track_m", "rms_speed_error_m_s", "success", "time_over_rated_s",
-                 "peak_torque_ratio", "thruster_energy_MJ", "return")
+                 "peak_torque_ratio", "thruster_energy_MJ", "return", "settled_start")
 
 
 def bf_label(beaufort: Optional[int]) -> str:
@@ -164,7 +164,7 @@ def markdown_table(summary: Sequence[dict], reports: dict[str, dict]) -> str:
     stratified bootstrap intervals; with a reference condition, each other row's cells are ``ref -> value [CI]``
     with a caption line above saying so."""
     digits = {"rms_cross_track_m": 1, "rms_cross_track_steady_m": 1, "max_cross_track_m": 1, "rms_speed_error_m_s": 2, "success": 2,
-              "time_over_rated_s": 1, "peak_torque_ratio": 3, "thruster_energy_MJ": 1, "return": 0}
+              "time_over_rated_s": 1, "peak_torque_ratio": 3, "thruster_energy_MJ": 1, "return": 0, "settled_start": 2}
     composite = any("condition" in row for row in summary)
     head = (["controller"] + (["condition"] if composite else []) + ["BF", "n"] + [METRIC_LABELS[m] for m in TABLE_METRICS]
             + ["decision ms, one ship a call (median / p99)", "decision ms per ship in a batch (median / p99)", "act errors"])

@@ -115,7 +115,8 @@ def _run_batch(loaded: LoadedSpec, suite: Suite, batch: Sequence[Episode], run: 
     ctx = ControllerContext.from_env(venv)
     controller = make(loaded, ctx)
     seeds = [e.seed for e in batch]
-    obs, _ = venv.reset(seed=seeds, options={"weather": [e.weather for e in batch]})
+    obs, reset_info = venv.reset(seed=seeds, options={"weather": [e.weather for e in batch]})
+    settled = np.asarray(reset_info.get("settled", np.ones(n, dtype=bool)), dtype=bool)
     controller.reset(n, seeds)
     core = venv.core
     info = reset_instruments(venv)
@@ -172,7 +173,8 @@ def _run_batch(loaded: LoadedSpec, suite: Suite, batch: Sequence[Episode], run: 
                         speed_through_water_m_s=r["speed_through_water_m_s"], shaft_torque_ratio=r["shaft_torque_ratio"],
                         thruster_power_ratio=r["thruster_power_ratio"], rudder_rad=r["rudder_rad"], reward=r["reward"],
                         cost=r["cost"], decision_s=r["decision_s"], rudder0_rad=float(rudder0[i]), success=bool(success[i]),
-                        corridor_exit=bool(exited[i]), clipped_actions=int(clipped[i]))
+                        corridor_exit=bool(exited[i]), clipped_actions=int(clipped[i]),
+                        settled_start=bool(settled[i]))
         metrics = episode_metrics(tr, ctx.speed, suite.config.settle_s, ctx.dt, rated, suite.config.steady_s)
         run.episodes.append(EpisodeResult(episode, metrics, tr, r["north_m"], r["east_m"], r["along_m"]))
         run.decision_s.append(r["decision_s"])

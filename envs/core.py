@@ -239,7 +239,7 @@ class TrackKeepingCore:
         self.schedule.set(ships, env[:, ENV_IDX["current_north"]], env[:, ENV_IDX["current_east"]])
         if self.fixed_steps is None:
             self.max_steps[ships] = steps_for(self.schedule.end_time(ships), self.dt)
-        state, settled = self._initial_state(ships, chi0 + dpsi, env)
+        state, settled, method = self._initial_state(ships, chi0 + dpsi, env)
         dn, de = x0 - cross0 * math.sin(chi0), y0 + cross0 * math.cos(chi0)
         for a, b in (("x", "y"), ("gear_x", "gear_y")):
             state[:, IDX[a]] += dn
@@ -252,17 +252,21 @@ class TrackKeepingCore:
         self.segment[ships], self.steps[ships], self.clipped_total[ships] = 0, 0, 0
         self.along[ships] = self.along0[ships] = self.along_ref[ships] = along
         self.started[ships] = True
-        return dict(self._reset_info(ships), settled=settled)
+        return dict(self._reset_info(ships), settled=settled, settle_method=method)
 
-    def _initial_state(self, ships: np.ndarray, heading: np.ndarray, env: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The ships' states at the origin (config ``initial``) and whether each is settled in its weather (N,) bool.
+    def _initial_state(self, ships: np.ndarray, heading: np.ndarray, env: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The ships' states at the origin (config ``initial``), whether each is settled in its weather (N,) bool, and
+        how (N,) int: the index into ship.trim.SETTLE_METHODS ("none", "newton", "drift_scan") of the solve that
+        settled it (reset info ``settle_method``).
 
         Settled: the trim (ship.trim) in the episode's mean weather on the course ``heading`` (rad, the track's plus
         the drawn offset), so the gusts start from their mean. Otherwise, and for a ship whose trim finds no balance
-        (about 2 % of BF 9 episodes, all in following weather; reset info ``settled`` False), on ``heading``
-        straight ahead."""
+        (none of 20,000 random BF 9 draws of the default task since the drift-scan fallback; some of the heavier-gear
+        and MMG-rudder variants' BF 9 draws, which need more than the torque limit; reset info ``settled`` False), on
+        ``heading`` straight ahead."""
         if not self.config.initial.settled:
-            return self.model.initial_state(self.speed, self.initial_n, heading, ships.size, env), np.zeros(ships.size, bool)
+            return (self.model.initial_state(self.speed, self.initial_n, heading, ships.size, env), np.zeros(ships.size, bool),
+                    np.zeros(ships.size, np.int64))
         means = np.array([self.weather.draws[i].weather.environment(1)[0] for i in ships])
         trim = settle(self.model, heading, self.speed, means, self.actions.rpm_bounds,
                       self.config.initial.settled_torque_ratio)
@@ -270,7 +274,7 @@ class TrackKeepingCore:
         if unsettled.any():
             state[unsettled] = self.model.initial_state(self.speed, self.initial_n, heading[unsettled],
                                                         int(unsettled.sum()), env[unsettled])
-        return state, trim.settled
+        return state, trim.settled, np.asarray(trim.method, dtype=np.int64)
 
     def _reset_info(self, ships: np.ndarray) -> dict[str, np.ndarray]:
         """The episode's draw; its keys are disjoint from the step info's (the vector env puts both in one dict)."""

@@ -331,3 +331,26 @@ def test_the_autopilot_engages_bumplessly_on_a_settled_ship():
     np.testing.assert_allclose(action[:, 0] * ctx.scales["rudder_max"], m["rudder"], atol=1e-5)
     np.testing.assert_allclose(ctx.scales["n_mid"] + action[:, 1] * ctx.scales["n_half"], m["rpm"], atol=1e-5)
     assert np.abs(m["rudder"]).max() > math.radians(2.0)  # there was a rudder angle to hold
+
+
+def test_reset_info_says_how_each_ship_settled_and_the_benchmark_counts_it():
+    """Reset info ``settle_method`` (index into SETTLE_METHODS) agrees with ``settled``: BF 9 from the starboard
+    quarter (FOLLOWING) is settled by the drift scan, BF 9 on the beam by the Newton, and the unsettled start of the
+    paper presets (``initial.settled: false``) says "none"; the benchmark's ``settled_start`` metric is that flag."""
+    from agents.metrics import Trajectory, episode_metrics
+    from envs.vector import TrackKeepingVectorEnv
+    from ship.trim import SETTLE_METHODS
+
+    wind, waves, current = FOLLOWING
+    weather = [{"scenario": "bf9", "wind_from_deg": wind, "wave_from_deg": waves, "current_from_deg": current},
+               {"scenario": "bf9", "wind_from_deg": 90.0, "wave_from_deg": 90.0, "current_from_deg": 90.0}]
+    venv = TrackKeepingVectorEnv(2, config="trackkeeping_bf9")
+    _, info = venv.reset(seed=3, options={"weather": weather})
+    assert [SETTLE_METHODS[k] for k in info["settle_method"]] == ["drift_scan", "newton"]
+    assert info["settled"].tolist() == [True, True]
+    unsettled = TrackKeepingVectorEnv(1, config="trackkeeping_bf9", initial={"settled": False})
+    _, info = unsettled.reset(seed=3)
+    assert SETTLE_METHODS[info["settle_method"][0]] == "none" and not info["settled"][0]
+    one = np.ones(1)
+    tr = Trajectory(one, one, one, one, one, one, one, one, one, settled_start=False)
+    assert episode_metrics(tr, 1.5, 0.0, 1.0, 0.0)["settled_start"] == 0.0
