@@ -8,8 +8,9 @@ times real time with the trawler's 1 s interval).
 Speed: the figure and its artists are made once. The map shows the whole track with its corridor and a
 warp's length around it (a fixed view, so the axes, ticks, track and corridor are drawn once into a
 background); each frame restores that background and draws only the moving artists on it (blitting on
-Matplotlib's Agg canvas): about 5 ms a frame instead of the 190 ms of a full redraw (measured:
-envs/README.md). Every ship of a batch shares the track, so one renderer draws any of them.
+Matplotlib's Agg canvas), a fraction of a full redraw's cost (the one measured figure: ``python -m envs.bench
+--json``, ``render_ms_cpu_median``, in the README's Throughput section with its load). Every ship of a batch shares
+the track, so one renderer draws any of them.
 
 Frames are drawn into an RGB array (no display, no pyplot state), which is ``render_mode="rgb_array"``.
 ``"human"`` shows the same frames in a pyplot window when the session has an interactive backend and a
