@@ -16,7 +16,7 @@ import time
 from typing import Optional, Sequence
 
 from .numerics import PORTABLE_SIMD
-from .runner import ControllerRun, _run_batch, check_controllers
+from .runner import ControllerRun, _run_batch, check_controllers, probe_one_ship
 from .suite import Episode, Suite
 from .registry import LoadedSpec
 
@@ -87,4 +87,7 @@ def run_benchmark_ray(names: Sequence[str], suite: Suite, address: Optional[str]
         while pending:
             done, pending = ray.wait(pending, num_returns=1)
             bar.update(sum(len(r.episodes) for r in ray.get(done)))
-    return [merge([ray.get(refs[(i, j)]) for j in range(len(batches))]) for i in range(len(specs))]
+    runs = [merge([ray.get(refs[(i, j)]) for j in range(len(batches))]) for i in range(len(specs))]
+    for spec, run in zip(specs, runs):  # the one-ship timing probe in the driver, as the local runner does it
+        run.one_ship_decision_s, run.one_ship_error = probe_one_ship(spec, suite)
+    return runs

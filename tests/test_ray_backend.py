@@ -46,6 +46,9 @@ def test_ray_and_local_backends_give_identical_metrics(cluster):
                 if key not in WALL_CLOCK:
                     assert ea.metrics[key] == eb.metrics[key] or (np.isnan(ea.metrics[key]) and np.isnan(eb.metrics[key])), key
             np.testing.assert_array_equal(ea.north_m, eb.north_m)
+        # the one-ship timing probe runs on either backend: the same number of calls, real (positive) times
+        assert b.one_ship_error is None and b.one_ship_decision_s.shape == a.one_ship_decision_s.shape
+        assert b.one_ship_decision_s.size > 0 and np.all(b.one_ship_decision_s > 0)
 
 
 def test_ray_and_local_backends_agree_on_a_composite_suite(cluster, tmp_path):
