@@ -44,7 +44,9 @@ Targets:
 ``--recheck BASE --workdir DIR NAME ...`` re-runs the named mutants (after tests were added) in a fresh DIR and
 prints the score of BASE's run with their new verdicts.
 
-``--sample N --workdir DIR`` completes an interrupted run in DIR (kept as it is): mutmut judges mutants cheapest
+``--stop-after MIN`` interrupts the cheapest-first run after MIN wall minutes (SIGINT: mutmut stops cleanly and keeps
+every verdict; Ctrl-C does the same). ``--sample N --workdir DIR`` completes an interrupted run in DIR (kept as it is):
+mutmut judges mutants cheapest
 first (by the summed time of the tests that reach them), so the judged ones are a complete stratum; a uniform random
 sample of N of the rest (``--seed``) is run, and the report adds the estimate for all mutants with its 95 % interval
 (run it again with another seed to enlarge the sample). On the shared 2-core machine the envs target's full run
@@ -71,6 +73,7 @@ import os
 import random
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -303,7 +306,7 @@ exec {json.dumps(real)} "$@"
 
 
 def _run_mutmut(workdir: Path, max_children: int, no_compile: bool, mutants: list[str], log_name: str,
-                mutant_cflags: dict[str, str] | None = None) -> int:
+                mutant_cflags: dict[str, str] | None = None, stop_after_s: float | None = None) -> int:
     """``mutmut run`` in the snapshot ``workdir`` (all its mutants, or the ones named); mutmut's exit code."""
     env = dict(os.environ, TRAWLGYM_CACHE=str(workdir / "cache"), OMP_NUM_THREADS="1", PYTHONHASHSEED="0")
     if no_compile:
@@ -314,7 +317,18 @@ def _run_mutmut(workdir: Path, max_children: int, no_compile: bool, mutants: lis
             env["CC"] = cc
     cmd = [_mutmut(), "run", "--max-children", str(max_children), *mutants]
     with open(workdir / log_name, "w", encoding="utf-8") as log:
-        code = subprocess.run(cmd, cwd=workdir, env=env, stdout=log, stderr=subprocess.STDOUT).returncode
+        # SIGINT is mutmut's stop (it finishes the bookkeeping, every verdict so far kept); a shell starts background
+        # jobs with SIGINT ignored, so the child gets the default back
+        proc = subprocess.Popen(cmd, cwd=workdir, env=env, stdout=log, stderr=subprocess.STDOUT,
+                                preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+        try:
+            code = proc.wait(timeout=None if stop_after_s is None else stop_after_s)
+        except subprocess.TimeoutExpired:
+            print(f"--stop-after: interrupting mutmut after {stop_after_s / 60:.0f} min", flush=True)
+            proc.send_signal(signal.SIGINT)
+            code = proc.wait()
+        except KeyboardInterrupt:  # Ctrl-C: mutmut got it too
+            code = proc.wait()
     if code != 0:
         print(f"mutmut exited with {code}: see {workdir / log_name}", file=sys.stderr)
     return code
@@ -496,6 +510,9 @@ def main(argv: list[str] | None = None) -> int:
                         "its mutants not yet judged and report the score of the judged ones plus the sample's estimate "
                         "for the rest, with its 95 %% interval")
     p.add_argument("--seed", type=int, default=0, help="the --sample draw's seed (default 0)")
+    p.add_argument("--stop-after", type=float, default=None, metavar="MIN",
+                   help="interrupt the cheapest-first run after MIN wall minutes (mutmut keeps the verdicts so far, a "
+                        "complete stratum of the cheapest); then complete it with --sample N")
     p.add_argument("mutants", nargs="*", help="mutant names or globs to (re)run, as mutmut takes them")
     args = p.parse_args(argv)
     if args.planted:
@@ -547,7 +564,7 @@ def main(argv: list[str] | None = None) -> int:
         prepare(workdir, modules, tests, deselect)
         print(f"mutating {len(modules)} module(s) against {len(tests)} test file(s) in {workdir}", flush=True)
         code = _run_mutmut(workdir, args.max_children, args.no_compile, args.mutants, "mutmut.log",
-                           target.get("mutant_cflags"))
+                           target.get("mutant_cflags"), None if args.stop_after is None else 60 * args.stop_after)
         if code != 0:
             return code
         (workdir / "runtime_s.txt").write_text(f"{time.time() - started:.1f}\n", encoding="utf-8")
