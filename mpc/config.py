@@ -140,9 +140,9 @@ class SolverSpec(Frozen):
     NLP; sqp: Gauss-Newton SQP iterations to convergence; both bounded by iteration counts only, never by a clock).
     time_budget_s: a counted safety net, not the normal path: a sample's solve that took longer (wall time) is
     discarded and the shifted previous plan applied (counted as a timeout). It is 5 control intervals by default, so
-    that it never fires on an idle or a loaded 2-core machine (the RTI solve's p99 is a few ms; at load 6 the slowest
-    of a default-suite run stays under 0.1 s): a budget that can fire makes the metrics depend on the machine's load
-    (issue 21: 0.5 s did). proximal_weight: Levenberg-Marquardt weight on
+    that it never fires on an idle or a loaded 2-core machine (a default-suite run at load 4-10: the slowest of 21,949
+    RTI samples took 53 ms, of the unconstrained MPC's 21,669 131 ms; the cold starts, which no budget bounds, took
+    3.5 s median there): a budget that can fire makes the metrics depend on the machine's load (issue 21). proximal_weight: Levenberg-Marquardt weight on
     each input step (in units of the input's typical step, mpc.prediction.step_scales): it damps the 2-cycles the
     bilinear thrust x sin(azimuth) makes at zero thrust."""
 
