@@ -12,7 +12,8 @@ up to 20 m off the line and 10 deg off its course, so there is no start transien
 (``initial.settled: false``, the paper presets): straight ahead, rudder amidships, the weather switched on at
 t = 0, which sets every controller 25-30 m (BF 6) to 95-140 m (BF 9) off the line from the beam before it has
 found its crab angle; there ``rms_cross_track_m`` keeps that transient in and the steady RMS leaves it out. A ship
-the trim finds no balance for (about 2 % of BF 9 episodes; reset info ``settled``) starts unsettled too.
+the trim finds no balance for (none of 20,000 BF 9 draws of the default task; some BF 9 draws of the heavy-gear and
+MMG-rudder variants; reset info ``settled``) starts unsettled too.
 
     rms_cross_track_m        sqrt(mean(e^2)) over the window, e the cross-track error (m)
     rms_cross_track_steady_m sqrt(mean(e^2)) over t >= steady_s (all samples if the episode ended before) (m)
