@@ -51,7 +51,11 @@ first (by the summed time of the tests that reach them), so the judged ones are 
 sample of N of the rest (``--seed``) is run, and the report adds the estimate for all mutants with its 95 % interval
 (run it again with another seed to enlarge the sample). On the shared 2-core machine the envs target's full run
 would take about two hours with one child (a survivor runs every test that reaches it); ``--sample`` is how its score
-was taken (README). ``--recheck`` keeps the sample: its report is the re-checked sampled score.
+was taken (README). ``--recheck`` keeps the sample: its report is the re-checked sampled score. The mpc and agents
+targets are larger still (mpc: 4,514 mutants, and a surviving one runs the closed-loop tests, about 2.5 min): their
+scores are a stratum judged in a fixed wall time (``--stop-after``) completed by a ``--sample`` (issue 21: mpc
+``--stop-after 28`` then ``--sample 60 --seed 0``; agents ``--stop-after 18`` then ``--sample 30 --seed 0``); a
+larger sample (``--sample N --seed 1``) narrows their intervals.
 
 Time limit per mutant (``TIMEOUT_*``): (mutmut's estimate + 5 s) x 3 wall seconds; a mutant still running then is
 looping or has lost a bound, and counts as caught.
@@ -172,6 +176,13 @@ TARGETS = {
                   "tests/test_mpc.py::test_the_mpc_controller_steers_a_batch_in_the_env",
                   "tests/test_env_task.py::test_reward_orders_the_scripted_controllers_on_the_default_suite",
                   "tests/test_trim.py::test_the_autopilot_engages_bumplessly_on_a_settled_ship"],
+        # The four tests on test_rl_shield.py's module-scoped ``shield`` fixture cannot run while mutmut maps the tests:
+        # it asks for conftest's ``trawler``, which is function-scoped then (conftest.cached_scope), a ScopeMismatch.
+        # (With ``scope=cached_scope("module")`` on that fixture they could join the selection.)
+        "deselect": [f"tests/test_rl_shield.py::{t}" for t in (
+            "test_the_torque_meter_is_inverted_for_the_inflow", "test_the_feasible_rate_is_the_largest_within_the_margin",
+            "test_the_projection_never_commands_more_than_the_feasible_rpm_and_reports_it",
+            "test_the_feasible_rate_at_rest_or_astern_inflow")],
     },
 }
 # The planted bugs of issue 12's table (``--planted``): (name, file, text, replacement, the test that must catch it).
@@ -263,13 +274,15 @@ def prepare(workdir: Path, modules: list[str], tests: list[str], deselect: list[
             shutil.copytree(src, workdir / name, ignore=ignore)
         else:
             shutil.copy2(src, workdir / name)
+    # ``-m "slow or not slow"`` selects every test; any -m turns off tests/conftest.py's check that each SLOW_TESTS id of
+    # a collected file was collected, which a selection of single tests (``file::test``, --deselect) would fail
     section = f"""
 
 [tool.mutmut]
 source_paths = {_toml_list([n for n in SOURCE_PATHS if (workdir / n).exists()])}
 only_mutate = {_toml_list(modules)}
 also_copy = {_toml_list([n for n in COPIED if n not in SOURCE_PATHS + ("tests", "pyproject.toml") and (workdir / n).exists()])}
-pytest_add_cli_args = ["-p", "no:cacheprovider", "-p", "no:randomly"]
+pytest_add_cli_args = ["-p", "no:cacheprovider", "-p", "no:randomly", "-m", "slow or not slow"]
 pytest_add_cli_args_test_selection = {_toml_list(tests + [a for d in deselect for a in ("--deselect", d)])}
 process_isolation = "forkserver"
 use_git_change_detection = false
@@ -278,6 +291,15 @@ timeout_multiplier = {TIMEOUT_MULTIPLIER}
 """
     with open(workdir / "pyproject.toml", "a", encoding="utf-8") as fh:
         fh.write(section)
+    # agents.training.run records the checkout's git revision (tests/test_train_cli.py asserts one): the snapshot is a
+    # repository of its own, one commit of what was copied (the real checkout's .git is never touched)
+    git = shutil.which("git")
+    if git is not None:
+        env = {k: v for k, v in os.environ.items() if not k.startswith("GIT_")}
+        for cmd in (["init", "-q"], ["add", "-A"],
+                    ["-c", "user.name=tests.mutation", "-c", "user.email=mutation@localhost", "commit", "-q", "-m", "snapshot"]):
+            subprocess.run([git, *cmd], cwd=workdir, env=env, check=True, capture_output=True)
+        (workdir / ".git" / "info" / "exclude").write_text("*\n", encoding="utf-8")  # mutmut's files stay untracked
 
 
 def _mutant_compiler(workdir: Path, flags: dict[str, str]) -> str | None:
