@@ -380,7 +380,7 @@ def test_reset_info_names_the_episodes_draw_and_fixed_scenarios_win():
     for seed in range(8):
         _, info = env.reset(seed=seed, options={"weather": {"scenario": "bf9"}})
         assert sorted(info) == sorted(["scenario", "beaufort", "wind_from_deg", "wave_from_deg", "current_from_deg",
-                                       "time_limit_s", "settled"])
+                                       "time_limit_s", "settled", "settle_method"])
         assert info["scenario"] == 3 and info["beaufort"] == 9
         w = env.unwrapped.core.weather.draws[0].weather
         assert (info["wind_from_deg"], info["wave_from_deg"], info["current_from_deg"]) == pytest.approx(
