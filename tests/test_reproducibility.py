@@ -155,3 +155,11 @@ def test_the_caps_switch_numpy_to_its_avx2_kernels_whose_last_bits_differ():
     assert capped["state"]["portable"] and not capped["state"]["numpy_avx512_dispatch"]
     assert not native["state"]["portable"] and native["state"]["numpy_avx512_dispatch"]
     assert native["exp"] != capped["exp"]
+
+
+def test_the_readme_test_command_is_what_ci_runs():
+    """The README's second command (set up, then the tests) is .ci/run's last line, and .ci/run sets up first."""
+    run = [line for line in (ROOT / ".ci" / "run").read_text().splitlines() if line and not line.startswith("#")]
+    assert run[-2] == "bash .ci/setup"
+    readme = (ROOT / "README.md").read_text()
+    assert f"    bash .ci/setup && {run[-1]}\n" in readme
