@@ -168,16 +168,18 @@ SLOW_TESTS = (
 
 
 def pytest_collection_modifyitems(config, items):
-    """Mark SLOW_TESTS ``slow``; a listed id that matches no collected test fails the run (a renamed test must not
-    silently leave the list)."""
-    matched = set()
+    """Mark SLOW_TESTS ``slow``. A listed test that its file (collected in this run) does not define fails the run, so
+    a renamed test cannot silently leave the list; a selection of single tests is fine."""
+    modules = {}
     for item in items:
         base = item.nodeid.split("[", 1)[0]
+        module = getattr(item, "module", None)
+        if module is not None:
+            modules[item.nodeid.split("::", 1)[0]] = module
         for slow in SLOW_TESTS:
-            if base == slow or item.nodeid.startswith(slow + "::") or (slow.endswith(".py") and base.startswith(slow + "::")):
+            if base == slow or (slow.endswith(".py") and base.startswith(slow + "::")):
                 item.add_marker(pytest.mark.slow)
-                matched.add(slow)
-    files = {item.nodeid.split("::", 1)[0] for item in items}
-    stale = [s for s in SLOW_TESTS if s not in matched and s.split("::", 1)[0] in files]
-    if stale and not config.getoption("keyword") and not config.getoption("markexpr"):
+    stale = [s for s in SLOW_TESTS if "::" in s and s.split("::", 1)[0] in modules
+             and not hasattr(modules[s.split("::", 1)[0]], s.split("::", 1)[1])]
+    if stale:
         raise pytest.UsageError(f"tests/conftest.py SLOW_TESTS names tests that do not exist: {stale}")
