@@ -1,15 +1,33 @@
 """The autopilot a trawler has today: LOS guidance (agents.guidance) plus three loops, batched over ships.
 
+What it steers for (the env's ``task``): with the gear as the task's reference (the default) the skipper's rule:
+the gear follows the towing point's track through the water over about a warp length (time constant
+tau = d / V, d the towing point-gear distance, V the trawling speed), so in a cross current c_n it trawls
+d c_n / V down-current of the ship. The guidance therefore steers the ship onto the line offset by that much
+up-current: its cross-track error is e + o, with the offset o = e_g + tau de_g/dt - e (e_g the gear's
+cross-track from the trawl positioning, de_g/dt its rate, e the ship's; for the tractrix of a gear towed
+through the water e_g + tau de_g/dt is where the gear is heading, the towing point's cross-track plus
+d c_n / V), low-pass filtered over ``gear.offset_time_constant_s`` and held from a turn's start until the
+gear has followed round (tau after the ship's last course change), when the ship's and the gear's legs
+differ. It steers midships, not the towing point: the towing point, 39 m aft, swings the other way as the
+bow turns, which closes the loop through the yaw and makes it ring. With the ship as the reference,
+the ship's cross-track error. The speed loop holds the trawl speed (the gear through the water; task.speed
+log: the surge log).
+
 Control, from the guidance's desired heading (rad, relative to the track course) and the decoded observation:
 
 * heading on the rudder (PID, control.md section 2): delta_c = -(K_p psi~ + K_d r + K_i int psi~), psi~ the wrapped
   heading error, the derivative on the measured yaw rate; the integral is held while the rudder is saturated
   in the direction it would push (anti-windup). The trawl's warp pulls the heading back towards its own
   direction like a spring, so the integral is what holds a steady crab.
-* speed through the water on the rpm (PI about the trawling rpm) with a torque guard: the propeller torque
-  goes about as n^2 at a given inflow, so the rpm that would bring the measured shaft torque ratio q to the
-  limit q_lim is n sqrt(q_lim / q); the rpm command never exceeds it, and the speed integral is held while the
-  guard binds. The guard reads the torque meter (info ``shaft_torque_ratio``).
+* the trawl speed on the rpm (PI about the trawling rpm) with a torque guard on the engine's load: the
+  propeller torque goes about as n^2 at a given inflow, so the rpm that would bring the engine's load L (the
+  propeller's q plus the thruster's PTO share L - q) to the limit L_lim is n sqrt((L_lim - (L - q)) / q); the
+  rpm command never exceeds it, and the speed integral is held while the guard binds. The guard reads the
+  torque meter and the engine load (info ``shaft_torque_ratio``, ``engine_load_ratio``).
+* thrust ahead on the speed deficit (``thruster.ahead_gain_per_m_s``): while the guard holds the rpm and the
+  trawl speed is short, the thruster pushes ahead in proportion to the deficit, as every other controller may;
+  its power comes from the same engine (the PTO), so the guard takes it back off the propeller.
 * the bow azimuth thruster takes the lateral demand the rudder can't meet: a PD on the cross-track error and
   its rate (the ground velocity across the track) engaged beyond a deadband (ramped in over ``ramp_m``), plus
   the yaw demand beyond the rudder's limit (the PID's unsaturated output minus the saturated one), as a
@@ -76,7 +94,19 @@ class ThrusterSpec(Frozen):
     deadband_m: NonNegative = 3.0
     ramp_m: Positive = 5.0
     yaw_gain: NonNegative = 1.0
+    ahead_gain_per_m_s: NonNegative = 0.0  # force fraction ahead per m/s of trawl-speed deficit while the guard binds
     max_fraction: Annotated[Number, Field(gt=0, le=1)] = 1.0
+
+
+class GearSpec(Frozen):
+    """The gear's track (module docstring): the offset estimate's low-pass time constant (s), the time constant of the
+    gear cross-track rate's filter (s), and the gain k of the gear's own cross-track error in the line the ship
+    steers by (e + o + k e_g, -: with o = e_g - e in a steady tow, the line holds when e_g = 0 for any k; k > 0
+    answers a gear error before the slow offset estimate has caught up with it)."""
+
+    offset_time_constant_s: Positive = 300.0
+    rate_time_constant_s: Positive = 30.0
+    gain: NonNegative = 1.0  # k: the gear's own error added to the line the ship steers by (e + o + k e_g)
 
 
 class AutopilotParams(Frozen):
@@ -84,6 +114,7 @@ class AutopilotParams(Frozen):
     heading: HeadingSpec = HeadingSpec()
     speed: SpeedSpec = SpeedSpec()
     thruster: ThrusterSpec = ThrusterSpec()
+    gear: GearSpec = GearSpec()
 
 
 class Autopilot(Controller):
@@ -104,6 +135,9 @@ class Autopilot(Controller):
         self.rudder_limit = limit
         self.guidance = LOSGuidance(p.guidance, model.lpp, context.dt)
         self.base_n = units.rpm_to_rps(p.speed.base_rpm if p.speed.base_rpm is not None else model.cfg.approach.rpm)
+        task = context.env_config.task
+        self.follow_gear = task.reference == "gear"
+        self.speed_name = "trawl_speed" if task.speed == "trawl" else "speed_through_water"
         self.heading_int = np.zeros(0)
         self.speed_int = np.zeros(0)
         self.last_references: dict[str, np.ndarray] = {}  # the guidance's output of the last act (for plots)
@@ -113,11 +147,17 @@ class Autopilot(Controller):
         self.guidance.reset(self.n)
         self.heading_int = np.zeros(self.n)
         self.speed_int = np.zeros(self.n)
+        self.gear_offset = np.zeros(self.n)  # m, o of the module docstring
+        self.gear_rate = np.zeros(self.n)  # m/s, filtered de_g/dt
+        self.gear_last = np.zeros(self.n)  # m, the gear's cross-track at the last act
+        self.since_turn = np.full(self.n, np.inf)  # s since the ship's leg last turned under it
         self.engaging = np.ones(self.n, dtype=bool)  # the next act is the episode's first: engage bumplessly
 
     def act(self, obs: np.ndarray, info: Mapping[str, np.ndarray]) -> np.ndarray:
         ctx = self.context
         m = ctx.decode(self._check_obs(obs))
+        if self.follow_gear:
+            m = dict(m, cross_track=self._gear_line(m))
         ref = self.guidance.references(m)
         self.last_references = ref
         if self.engaging.any():
@@ -126,10 +166,32 @@ class Autopilot(Controller):
         rudder, demand = self._rudder(m, ref)
         actions = np.zeros((self.n, ctx.act_dim))
         actions[:, ctx.action_names.index("rudder")] = rudder / ctx.scales["rudder_max"]
-        actions[:, ctx.action_names.index("rpm")] = (self._rpm(m, info) - ctx.scales["n_mid"]) / ctx.scales["n_half"]
+        rpm, short = self._rpm(m, info)
+        actions[:, ctx.action_names.index("rpm")] = (rpm - ctx.scales["n_mid"]) / ctx.scales["n_half"]
         if ctx.has_thruster and self.p.thruster.enabled:
             actions[:, ctx.action_names.index("thrust_starboard")] = self._lateral_force(m, ref, demand - rudder)
+            actions[:, ctx.action_names.index("thrust_ahead")] = np.minimum(self.p.thruster.ahead_gain_per_m_s * short,
+                                                                              self.p.thruster.max_fraction)
         return np.clip(actions, -1.0, 1.0).astype(np.float32)
+
+    def _gear_line(self, m: dict) -> np.ndarray:
+        """The cross-track error (m) the guidance steers the ship by for the gear's track: e_tow + o (module docstring)."""
+        g, dt = self.p.gear, self.context.dt
+        e_gear, e_ship = m["gear_cross_track"], m["cross_track"]
+        first = self.engaging
+        rate = (e_gear - self.gear_last) / dt
+        self.gear_rate = np.where(first, 0.0, self.gear_rate + min(dt / g.rate_time_constant_s, 1.0) * (rate - self.gear_rate))
+        self.gear_last = e_gear.copy()
+        distance = np.hypot(m["gear_aft"], m["gear_starboard"])
+        tau = distance / self.context.speed
+        # the legs under the ship and its gear differ from a turn's start until the gear has followed round
+        turning = (np.abs(m["next_turn"]) > 1e-6) & (m["waypoint_distance"] < self.p.guidance.turn_advance_m)
+        self.since_turn = np.where(turning, 0.0, self.since_turn + dt)
+        measured = e_gear + tau * self.gear_rate - e_ship
+        gain = np.where(first, 1.0, min(dt / g.offset_time_constant_s, 1.0))
+        same_leg = first | (self.since_turn > tau)
+        self.gear_offset = np.where(same_leg, self.gear_offset + gain * (measured - self.gear_offset), self.gear_offset)
+        return e_ship + self.gear_offset + g.gain * e_gear
 
     # ------------------------------------------------------------------ the loops
     def _engage(self, m: dict, ref: dict, ships: np.ndarray) -> None:
@@ -142,7 +204,7 @@ class Autopilot(Controller):
             self.heading_int = np.where(ships, held, self.heading_int)
         if s.enabled and s.ki_rpm_per_m > 0:  # base + kp err + ki I = n (rpm)
             bound = s.integral_limit_rpm / s.ki_rpm_per_m
-            err = self.context.speed - m["speed_through_water"]
+            err = self.context.speed - m[self.speed_name]
             held = (units.rps_to_rpm(m["rpm"] - self.base_n) - s.kp_rpm_per_m_s * err) / s.ki_rpm_per_m
             self.speed_int = np.where(ships, np.clip(held, -bound, bound), self.speed_int)
 
@@ -158,20 +220,22 @@ class Autopilot(Controller):
         self.heading_int = np.where(pushing, self.heading_int, np.clip(self.heading_int + dt * error, -bound, bound))
         return rudder, demand
 
-    def _rpm(self, m: dict, info: Mapping[str, np.ndarray]) -> np.ndarray:
-        """rpm command (rev/s): PI on the speed through the water, capped by the torque guard."""
+    def _rpm(self, m: dict, info: Mapping[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        """rpm command (rev/s): PI on the trawl speed (or the log), capped by the torque guard on the engine's load; and
+        the speed deficit (m/s, >= 0) while the guard binds (0 elsewhere), which the thruster may push ahead on."""
         s, ctx = self.p.speed, self.context
         if not s.enabled:
-            return np.full(self.n, self.base_n)
-        error = ctx.speed - m["speed_through_water"]
+            return np.full(self.n, self.base_n), np.zeros(self.n)
+        error = ctx.speed - m[self.speed_name]
         pi = self.base_n + units.rpm_to_rps(s.kp_rpm_per_m_s * error + s.ki_rpm_per_m * self.speed_int)
         q = np.maximum(np.asarray(info["shaft_torque_ratio"], dtype=np.float64), 1e-3)
-        guard = m["rpm"] * np.sqrt(s.torque_limit / q)
+        pto = np.maximum(np.asarray(info["engine_load_ratio"], dtype=np.float64) - q, 0.0)
+        guard = m["rpm"] * np.sqrt(np.maximum(s.torque_limit - pto, 1e-3) / q)
         command = np.minimum(pi, guard)
         held = (pi > guard) & (error > 0)
         bound = s.integral_limit_rpm / max(s.ki_rpm_per_m, 1e-12)
         self.speed_int = np.where(held, self.speed_int, np.clip(self.speed_int + ctx.dt * error, -bound, bound))
-        return command
+        return command, np.where(held, error, 0.0)
 
     def _lateral_force(self, m: dict, ref: dict, excess: np.ndarray) -> np.ndarray:
         """Thruster force to starboard as a fraction of T_max: lateral PD beyond the deadband plus the yaw excess."""

@@ -15,12 +15,18 @@ What a controller may know (the bridge's knowledge, nothing the sea keeps to its
   torque meter, actuator feedback, track frame; ``ControllerContext.decode`` turns it into SI values by
   name, envs.observations.decode) and ``info``, a dict of (N,) arrays holding only the instrument keys ``INSTRUMENT_KEYS``:
 
-      cost                     s the shaft torque was above rated in the last step (0 after a reset)
-      overload_time_s          s above rated torque so far this episode (engine monitoring)
-      shaft_torque_ratio       Q / Q_rated (-), torque meter, unclipped
+      cost                     s the engine load was above rated in the last step (0 after a reset)
+      overload_time_s          s above rated so far this episode (engine monitoring)
+      overload_integral_s      s, the integral of max(L - 1, 0) so far this episode
+      shaft_torque_ratio       Q_prop / Q_rated (-), the propeller shaft's torque meter, unclipped
+      engine_load_ratio        L = (Q_prop + Q_PTO) / Q_rated (-), the engine's load with the thruster's PTO share
       thruster_power_ratio     P / P_rated of the thruster motor (-)
-      speed_through_water_m_s  log, m/s
-      cross_track_m            m, > 0 to starboard of the track (GNSS and the track)
+      thruster_power_kw        the thruster motor's power, kW
+      speed_through_water_m_s  surge log u_w, m/s
+      trawl_speed_m_s          the gear's speed through the water (the trawl's flow sensor), m/s
+      cross_track_m            m, > 0 to starboard: the task's (the gear's by default; GNSS, trawl positioning, track)
+      gear_cross_track_m       m, the gear's cross-track (trawl positioning)
+      ship_cross_track_m       m, the ship's cross-track (GNSS)
       time_s                   s since the episode started
 
   ``instrument_info`` builds this dict from a vector env's step info (it drops the reward terms and the
@@ -45,8 +51,9 @@ from envs.config import EnvConfig
 from envs.track import Track
 from ship.model import ShipModel
 
-INSTRUMENT_KEYS = ("cost", "overload_time_s", "shaft_torque_ratio", "thruster_power_ratio", "speed_through_water_m_s",
-                   "cross_track_m", "time_s")
+INSTRUMENT_KEYS = ("cost", "overload_time_s", "overload_integral_s", "shaft_torque_ratio", "engine_load_ratio",
+                   "thruster_power_ratio", "thruster_power_kw", "speed_through_water_m_s", "trawl_speed_m_s", "cross_track_m",
+                   "gear_cross_track_m", "ship_cross_track_m", "time_s")
 
 
 @dataclass(frozen=True)

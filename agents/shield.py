@@ -28,7 +28,7 @@ import numpy as np
 
 from envs import observations
 from ship.model import ShipModel
-from ship.overload import torque_ratio
+from ship.overload import propeller_torque_ratio
 from ship.propeller import J_MAX, J_MIN
 from ship.xp import numpy_ops
 
@@ -85,7 +85,7 @@ class RpmShield:
     def ratio(self, u_p: np.ndarray, n: np.ndarray) -> np.ndarray:
         """Q / Q_rated of the propeller at inflow u_P (m/s) and rate n (rev/s): ship.propeller and ship.overload."""
         _, torque, _ = self.propeller.thrust_and_torque(numpy_ops, u_p, n)
-        return torque_ratio(self.model, {"prop_torque": torque}, n)
+        return propeller_torque_ratio(self.model, {"prop_torque": torque}, n)
 
     def _refine(self, f, J: np.ndarray, target: np.ndarray, lo: float, hi: float) -> np.ndarray:
         """Newton steps on f(J) = target (central-difference slope), kept inside [lo, hi]."""

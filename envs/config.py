@@ -193,6 +193,17 @@ class ObservationSpec(Frozen):
     waypoint_distance_scale_m: Positive = 500.0  # distance to the next waypoint: saturates at 1 from this distance on
 
 
+class TaskSpec(Frozen):
+    """What the track is kept with (issue 17): ``reference`` gear (default) scores the trawl gear's (the net's) track, as a
+    trawl positioning system shows it: its cross-track error is the reward's, the corridor's and success's, its
+    along-track position runs the schedule, and it starts on the line with the ship offset up-current where the gear's
+    streaming needs it; ship scores the ship's midships track (paper 004's task). ``speed`` trawl (default) pays the
+    trawl speed (the gear's speed through the water, the net's flow sensor); log pays the surge log u_w."""
+
+    reference: Literal["gear", "ship"] = "gear"
+    speed: Literal["trawl", "log"] = "trawl"
+
+
 class EnvConfig(Frozen):
     """One environment's configuration (see the module docstring and configs/envs/)."""
 
@@ -207,6 +218,7 @@ class EnvConfig(Frozen):
     # track sailed at it in the episode's current (envs.schedule), and "on time" means not behind that slow schedule
     speed_margin: Annotated[Number, Field(ge=0, le=0.8, allow_inf_nan=False)] = 0.25
     success_cross_track_m: Positive = 25.0  # |cross-track| at the episode end for a success ("on the line")
+    task: TaskSpec = TaskSpec()
     actions: ActionSpec = ActionSpec()
     initial: InitialSpec = InitialSpec()
     reward: RewardSpec = RewardSpec()

@@ -53,7 +53,7 @@ from ship.trim import settle
 from . import observations, rewards
 from .actions import ActionMap
 from .config import ConfigError, EnvConfig, HaulTurnTrack, StraightTrack
-from .kernel import C_FIELDS, OUT_FIELDS, OUT_IDX, X_FIELDS, X_IDX, StepKernel, span
+from .kernel import C_FIELDS, GEAR_SEGMENT_FIELDS, OUT_FIELDS, OUT_IDX, X_FIELDS, X_IDX, StepKernel, span
 from .schedule import MAX_CURRENT_OVER_SPEED, Schedule, longest_time, steps_for
 from .signals import SIGNALS
 from .track import SEGMENT_FIELDS, Track
@@ -88,7 +88,7 @@ class StepResult:
 
 
 _PREV, _NEW = span(X_IDX, tuple(f"prev_{n}" for n in STATE)), span(X_IDX, STATE)
-_SEG = span(X_IDX, SEGMENT_FIELDS)
+_SEG, _GEAR_SEG = span(X_IDX, SEGMENT_FIELDS), span(X_IDX, GEAR_SEGMENT_FIELDS)
 _OBS = span(OUT_IDX, tuple(f"obs_{n}" for n in observations.NAMES))
 _TERMS = span(OUT_IDX, tuple(f"reward_{t}" for t in rewards.TERMS))
 _SIG = {n: OUT_IDX[n] for n in SIGNALS}
@@ -123,6 +123,11 @@ class TrackKeepingCore:
         relative = m.options.current == "relative_velocity"
         current = max(w.current_speed for w in self.weather.means)
         self._check_task(current, relative, (1.0 - config.speed_margin) * self.speed)
+        self.gear_reference = config.task.reference == "gear"
+        if self.gear_reference and (m.trawl is None or "gear_x" not in m.trawl.states):
+            trawl = "no trawl" if m.trawl is None else f"the '{m.cfg.trawl.model if m.options.trawl_model is None else m.options.trawl_model}' trawl, which does not move its gear"
+            raise ConfigError(f"key 'task.reference': 'gear' needs a trawl whose gear moves (towed_gear or taut); the "
+                              f"vessel '{m.cfg.name}' has {trawl}: set task.reference: ship")
         self.actions = ActionMap(m, config.actions)
         lengths, courses = self.track.column["length"], self.track.column["course"]
         self.slowest = (1.0 - config.speed_margin) * self.speed  # m/s through the water: time limit and "on time"
@@ -141,7 +146,9 @@ class TrackKeepingCore:
                      "along_scale": along_scale if along_scale is not None else self.track.total_length,
                      "waypoint_scale": config.observation.waypoint_distance_scale_m,
                      "rudder_max": m.limits.rudder_max, "n_mid": self.actions.n_mid, "n_half": self.actions.n_half,
-                     "max_thrust": m.max_thrust if m.max_thrust > 0 else 1.0, "clip": config.observation.clip}
+                     "max_thrust": m.max_thrust if m.max_thrust > 0 else 1.0, "clip": config.observation.clip,
+                     "warp": m.trawl.warp_length if m.trawl is not None else 1.0,
+                     "gear_reference": float(self.gear_reference), "trawl_speed_task": float(config.task.speed == "trawl")}
         constants.update(rewards.constants(config.reward, self.speed, self.corridor, self.dt, m.limits.rudder_rate,
                                            m.limits.n_rate, config.success_cross_track_m))
         self.scales = {name: float(constants[name]) for name in observations.SCALES}
@@ -151,11 +158,13 @@ class TrackKeepingCore:
         self.state = np.zeros((self.n, len(STATE)))
         self.out = np.zeros((self.n, len(OUT_FIELDS)))
         self.obs = np.zeros((self.n, self.n_obs), dtype=np.float32)
-        self.segment = np.zeros(self.n, dtype=np.intp)
+        self.segment = np.zeros(self.n, dtype=np.intp)  # the ship's leg
+        self.gear_segment = np.zeros(self.n, dtype=np.intp)  # the gear's leg
         self.steps = np.zeros(self.n, dtype=np.int64)
         self.along = np.zeros(self.n)
         self.along0 = np.zeros(self.n)
-        self.along_ref = np.zeros(self.n)
+        self.along_ref = np.zeros(self.n)  # the schedule in the episode's current (time limit, "on time"), m
+        self.along_plan = np.zeros(self.n)  # the planned schedule, without the current (the observation's), m
         self.clipped_total = np.zeros(self.n, dtype=np.int64)
         self.started = np.zeros(self.n, dtype=bool)
 
@@ -240,17 +249,26 @@ class TrackKeepingCore:
         if self.fixed_steps is None:
             self.max_steps[ships] = steps_for(self.schedule.end_time(ships), self.dt)
         state, settled, method = self._initial_state(ships, chi0 + dpsi, env)
-        dn, de = x0 - cross0 * math.sin(chi0), y0 + cross0 * math.cos(chi0)
+        # the task point (the ship's midships, or its gear) goes to the drawn offset abeam of the first waypoint;
+        # the whole tow moves with it (the dynamics do not depend on where the tow is)
+        point = ("gear_x", "gear_y") if self.gear_reference else ("x", "y")
+        dn = x0 - cross0 * math.sin(chi0) - state[:, IDX[point[0]]]
+        de = y0 + cross0 * math.cos(chi0) - state[:, IDX[point[1]]]
         for a, b in (("x", "y"), ("gear_x", "gear_y")):
             state[:, IDX[a]] += dn
             state[:, IDX[b]] += de
-        segment = np.zeros(m, dtype=np.intp)
-        along = self.track.frame(segment, state[:, IDX["x"]], state[:, IDX["y"]])["along"]
-        out = self._kernel(state, state, segment, along, along, env, self.constants[:m])
+        first = np.zeros(m, dtype=np.intp)
+        segment = self.track.advance(first, state[:, IDX["x"]], state[:, IDX["y"]])
+        gear_segment = self.track.advance(first, state[:, IDX["gear_x"]], state[:, IDX["gear_y"]])
+        task_segment = gear_segment if self.gear_reference else segment
+        task_xy = (state[:, IDX[point[0]]], state[:, IDX[point[1]]])
+        along = self.track.frame(task_segment, *task_xy)["along"]
+        out = self._kernel(state, state, segment, gear_segment, along, along, env, self.constants[:m])
         self.obs = self.obs.copy()  # copy on write: the last observations were handed out
         self.state[ships], self.out[ships], self.obs[ships] = state, out, out[:, _OBS]
-        self.segment[ships], self.steps[ships], self.clipped_total[ships] = 0, 0, 0
-        self.along[ships] = self.along0[ships] = self.along_ref[ships] = along
+        self.segment[ships], self.gear_segment[ships] = segment, gear_segment
+        self.steps[ships], self.clipped_total[ships] = 0, 0
+        self.along[ships] = self.along0[ships] = self.along_ref[ships] = self.along_plan[ships] = along
         self.started[ships] = True
         return dict(self._reset_info(ships), settled=settled, settle_method=method)
 
@@ -288,10 +306,13 @@ class TrackKeepingCore:
             "time_limit_s": self.max_steps[ships] * self.dt,
         }
 
-    def _kernel(self, previous, state, segment, along_prev, along_ref, env, constants) -> np.ndarray:
+    def _kernel(self, previous, state, segment, gear_segment, along_prev, along_plan, env, constants) -> np.ndarray:
+        """The step kernel's output for ships on their legs (``segment`` the ship's, ``gear_segment`` the gear's), with
+        the task point's along-track position before the step and the planned schedule's (m)."""
         X = np.zeros((state.shape[0], len(X_FIELDS)))
-        X[:, _PREV], X[:, _NEW], X[:, _SEG] = previous, state, self.track.table[segment]
-        X[:, X_IDX["along_prev"]], X[:, X_IDX["along_ref"]] = along_prev, along_ref
+        X[:, _PREV], X[:, _NEW] = previous, state
+        X[:, _SEG], X[:, _GEAR_SEG] = self.track.table[segment], self.track.table[gear_segment]
+        X[:, X_IDX["along_prev"]], X[:, X_IDX["along_plan"]] = along_prev, along_plan
         return self.kernel(X, constants, env)
 
     # ------------------------------------------------------------------ step
@@ -312,13 +333,18 @@ class TrackKeepingCore:
                                f"(previous state {previous[ship].tolist()}, commands {cmd[ship].tolist()})")
         steps = self.steps + 1
         along_ref = self.along0 + self.schedule.reference(steps * self.dt)
-        out = self._kernel(previous, state, self.segment, self.along, along_ref, env, self.constants)
+        along_plan = self.along0 + self.slowest * steps * self.dt
+        out = self._kernel(previous, state, self.segment, self.gear_segment, self.along, along_plan, env, self.constants)
         last = self.track.n_segments - 1
-        if last > 0:  # a ship past its segment's end waypoint moves on, and is evaluated there
-            passed = (out[:, OUT_IDX["along_local"]] >= self.track.column["length"][self.segment]) & (self.segment < last)
-            if passed.any():
+        if last > 0:  # a ship or gear past its segment's end waypoint moves on, and is evaluated there
+            length = self.track.column["length"]
+            ship_passed = (out[:, OUT_IDX["ship_along_local"]] >= length[self.segment]) & (self.segment < last)
+            gear_passed = (out[:, OUT_IDX["gear_along_local"]] >= length[self.gear_segment]) & (self.gear_segment < last)
+            if ship_passed.any() or gear_passed.any():
                 self.segment = self.track.advance(self.segment, state[:, IDX["x"]], state[:, IDX["y"]])
-                out = self._kernel(previous, state, self.segment, self.along, along_ref, env, self.constants)
+                self.gear_segment = self.track.advance(self.gear_segment, state[:, IDX["gear_x"]], state[:, IDX["gear_y"]])
+                out = self._kernel(previous, state, self.segment, self.gear_segment, self.along, along_plan, env,
+                                   self.constants)
         self.weather.advance()
         self.steps = steps
         self.clipped_total = self.clipped_total + clipped
@@ -329,7 +355,7 @@ class TrackKeepingCore:
         obs = out[:, _OBS].astype(np.float32)
         info = self._info(slice(None), state, out, step_cost(previous, state), clipped)
         self.state, self.out, self.obs, self.along = state, out, obs, out[:, OUT_IDX["along"]].copy()
-        self.along_ref = along_ref
+        self.along_ref, self.along_plan = along_ref, along_plan
         info["is_success"] = self._success(terminated | truncated, exited, finished)
         return StepResult(obs, out[:, OUT_IDX["reward"]].copy(), terminated, truncated, info)
 
@@ -357,9 +383,16 @@ class TrackKeepingCore:
             "cost": cost,
             "rewards": {t: terms[:, k] for k, t in enumerate(rewards.TERMS)},
             "overload_time_s": state[:, IDX["overload_time"]].copy(),
+            "overload_integral_s": state[:, IDX["overload_excess"]].copy(),
             "shaft_torque_ratio": out[:, _SIG["shaft_torque_ratio"]].copy(),
+            "engine_load_ratio": out[:, _SIG["engine_load_ratio"]].copy(),
+            "generator_load_ratio": out[:, _SIG["supply_load_ratio"]].copy(),
             "thruster_power_ratio": out[:, _SIG["thruster_power_ratio"]].copy(),
+            "thruster_power_kw": out[:, _SIG["thruster_power_kw"]].copy(),
             "cross_track_m": out[:, OUT_IDX["cross_track"]].copy(),
+            "gear_cross_track_m": out[:, OUT_IDX["gear_cross_track"]].copy(),
+            "ship_cross_track_m": out[:, OUT_IDX["ship_cross_track"]].copy(),
+            "trawl_speed_m_s": out[:, _SIG["trawl_speed"]].copy(),
             "speed_through_water_m_s": out[:, _SIG["u_water"]].copy(),
             "clipped_actions": clipped,
             "clipped_actions_total": self.clipped_total[ships].copy(),

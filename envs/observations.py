@@ -1,7 +1,11 @@
 """Observations: what a bridge knows, normalised float32, defined in ONE table (FIELDS; the project README shows it).
 
 Current and waves are not observed: the ship sees their effect (speed through the water against speed over
-ground, drift, heading needed), as a crew does from the log, the GNSS and the gyro. Each column is
+ground, drift, heading needed), as a crew does from the two-axis log, the GNSS and the gyro. The gear is
+observed as a trawler's bridge sees it (physics.md section 10): its position relative to the ship and to the
+track from the trawl positioning system (modelled exact: the acoustic bearing and the warp length out, with
+GNSS and heading, place it to a few metres, well inside the gear's own metres-per-minute motion), and its
+speed through the water from the flow sensor in the trawl. Each column is
 (value - centre) / scale of a physical value (SI), with its centre and scale in FIELDS (numbers, or names of
 SCALES that the environment fills in), so that the normal range is about [-1, 1]; it is clipped to
 [-clip, clip] (config ``observation.clip``, default 5). ``decode`` inverts the map (exact inside the clip).
@@ -30,10 +34,11 @@ class Field:
 
 
 FIELDS: tuple[Field, ...] = (
-    Field("cross_track", "cross-track error e, > 0 to starboard of the track", "m",
+    Field("cross_track", "the ship's (midships) cross-track error e, > 0 to starboard of its leg", "m",
           "e / corridor half-width (default 2 L = 157 m; +-1 = corridor edge)", "corridor"),
-    Field("along_track", "along-track position s against the schedule s_ref (envs.schedule: the line held at the slowest "
-          "acceptable speed, 0.75 x 3 kn through the water, in the episode's current); >= 0: on time", "m",
+    Field("along_track", "the task point's (the gear's, or the ship's with task.reference ship) along-track position s "
+          "against the planned schedule s_plan (envs.schedule: the track at the slowest acceptable speed, 0.75 x 3 kn, "
+          "over the ground as planned, without the current nobody measures); >= 0: ahead of the plan", "m",
           "(s - s_ref) / along_track_scale_m (default: the track length, so -1 = stopped at the start when time is up)",
           "along_scale"),
     Field("heading_error", "heading minus track course, wrapped", "rad", "/ pi", math.pi),
@@ -52,34 +57,48 @@ FIELDS: tuple[Field, ...] = (
           "m/s", "/ 25 m/s", WIND_SCALE),
     Field("apparent_wind_sin", "sin of the apparent wind direction (coming from, body axes, + from starboard)", "-", "as is", 1.0),
     Field("apparent_wind_cos", "cos of the apparent wind direction (1 = from ahead)", "-", "as is", 1.0),
-    Field("waypoint_distance", "distance along the track to the next waypoint, saturated at waypoint_distance_scale_m", "m",
-          "min(d, D) / D, D = waypoint_distance_scale_m (default 500 m): 1 far from the waypoint, 0 at it", "waypoint_scale"),
-    Field("next_turn", "course change at the next waypoint, > 0 to starboard (0 at the last)", "rad", "/ pi", math.pi),
+    Field("waypoint_distance", "the ship's distance along the track to its next waypoint, saturated at waypoint_distance_scale_m", "m",
+          "min(d, D) / D, D = waypoint_distance_scale_m (default 500 m): 1 far from the waypoint, 0 at it (and past the last)", "waypoint_scale"),
+    Field("next_turn", "course change at the ship's next waypoint, > 0 to starboard (0 at the last)", "rad", "/ pi", math.pi),
+    Field("gear_cross_track", "the gear's cross-track error, > 0 to starboard of its leg (trawl positioning)", "m",
+          "/ corridor half-width", "corridor"),
+    Field("gear_aft", "the gear's distance aft of the towing point along the ship's centreline (trawl positioning)", "m",
+          "/ warp length out - 1 (0 = one warp length astern)", "warp", "warp"),
+    Field("gear_starboard", "the gear's distance to starboard of the ship's centreline line (trawl positioning)", "m",
+          "/ warp length out", "warp"),
+    Field("trawl_speed", "the gear's speed through the water (flow sensor in the trawl)", "m/s", "/ V_trawl - 1",
+          "speed", "speed"),
+    Field("transverse_log", "sway speed through the water v_w, > 0 to starboard (two-axis log)", "m/s", "/ V_trawl", "speed"),
+    Field("engine_load", "engine load ratio L = (Q_prop + Q_PTO) / Q_rated, the thruster's shaft generator included", "-",
+          "(L - 1) / 0.25 (0 = rated)", TORQUE_BAND, 1.0),
 )
 NAMES = tuple(f.name for f in FIELDS)
 
 
-SCALES = ("speed", "corridor", "along_scale", "waypoint_scale", "rudder_max", "n_mid", "n_half", "max_thrust", "clip")
+SCALES = ("speed", "corridor", "along_scale", "waypoint_scale", "rudder_max", "n_mid", "n_half", "max_thrust", "warp", "clip")
 """The physical scales of the normalisation (SI): trawling speed m/s, corridor half-width m, along-track scale m (the
 track length by default),
 waypoint-distance saturation m, rudder max rad, rpm-range centre and half-width rev/s, thruster T_max N (1 if
-none), clip."""
+none), the trawl's warp length out m (1 if none), clip."""
 
 
 def _number(value: Union[float, str], c: Mapping):
     return c[value] if isinstance(value, str) else value
 
 
-def physical(xp, s: dict, sig: dict, frame: dict, along_ref, heading_error, c: Mapping) -> dict:
+def physical(xp, s: dict, sig: dict, frame: dict, gear_frame: dict, gear_body: tuple, along_error, heading_error,
+             c: Mapping) -> dict:
     """The physical value (SI) behind every column, from the state ``s`` (STATE names), the instrument ``sig``
-    (envs.signals), the track ``frame`` (envs.track.segment_frame), the along-track reference s_ref (m), the heading
-    error (rad, wrapped) and the scales ``c`` (SCALES names); in xp."""
+    (envs.signals), the ship's and the gear's track frames (envs.track.segment_frame, each on its own leg), the gear's
+    position from the towing point in body axes ``gear_body`` (ahead m, starboard m), the task point's along-track
+    error against the planned schedule (m), the heading error (rad, wrapped) and the scales ``c`` (SCALES names); in
+    xp."""
     cos, sin = xp.cos(heading_error), xp.sin(heading_error)
     u, v, az = s["u"], s["v"], s["azimuth"]
     wind_angle = sig["apparent_wind_angle"]
     return {
         "cross_track": frame["cross_track"],
-        "along_track": frame["along"] - along_ref,
+        "along_track": along_error,
         "heading_error": heading_error,
         "speed_through_water": sig["u_water"],
         "sog_along_track": u * cos - v * sin,
@@ -94,14 +113,21 @@ def physical(xp, s: dict, sig: dict, frame: dict, along_ref, heading_error, c: M
         "apparent_wind_speed": sig["apparent_wind_speed"],
         "apparent_wind_sin": xp.sin(wind_angle),
         "apparent_wind_cos": xp.cos(wind_angle),
-        "waypoint_distance": xp.fmin(frame["to_go"], c["waypoint_scale"]),
+        "waypoint_distance": xp.fmin(xp.fmax(frame["to_go"], 0.0), c["waypoint_scale"]),
         "next_turn": frame["next_turn"] + 0.0 * u,
+        "gear_cross_track": gear_frame["cross_track"],
+        "gear_aft": -gear_body[0],
+        "gear_starboard": gear_body[1],
+        "trawl_speed": sig["trawl_speed"],
+        "transverse_log": sig["v_water"],
+        "engine_load": sig["engine_load_ratio"],
     }
 
 
-def columns(xp, s: dict, sig: dict, frame: dict, along_ref, heading_error, c: Mapping) -> list:
+def columns(xp, s: dict, sig: dict, frame: dict, gear_frame: dict, gear_body: tuple, along_error, heading_error,
+            c: Mapping) -> list:
     """The observation values in FIELDS order, normalised and clipped to +-clip (arguments as ``physical``); in xp."""
-    value = physical(xp, s, sig, frame, along_ref, heading_error, c)
+    value = physical(xp, s, sig, frame, gear_frame, gear_body, along_error, heading_error, c)
     out = []
     for f in FIELDS:
         x = (value[f.name] - _number(f.centre, c)) / _number(f.scale, c)

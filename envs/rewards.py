@@ -10,12 +10,14 @@ shaft-overload cost is NOT a reward term: it is ``info["cost"]`` (envs.core), fo
                    episode's current), so 1 per step on schedule in any current and nothing more for running
                    faster; a ship that finishes the track without ever outrunning the schedule collects
                    sum ds / (g dt) = the schedule's time in steps, whatever its speed
-    cross_track    - min(|e|, w) / cross_track_scale: tracking, linear over the whole corridor (half-width w; the
+    cross_track    - min(|e|, w) / cross_track_scale: tracking of the task point (the gear, config ``task.reference``;
+                   or the ship), linear over the whole corridor (half-width w; the
                    default scale is w, so the term runs from 0 on the line to -1 at the corridor edge, where the
                    episode ends: it never saturates while the ship is in the corridor)
     heading        - |heading - track course| / pi (weight 0 by default: holding a track in a cross current
                    or wind needs a crab angle, which this term would punish)
-    speed          - min(|u_w - V_trawl|, V_trawl) / speed_scale: speed through the water, the gear's speed (default
+    speed          - min(|V_g - V_trawl|, V_trawl) / speed_scale: the trawl speed V_g, the gear's speed through the
+                   water (the net's shape needs it; config ``task.speed: log`` pays the surge log u_w instead; default
                    scale V_trawl: -1 at a standstill or at twice the trawling speed), so a sprint costs, and
                    dawdling both costs and prolongs the penalties
     rudder         - |d delta| / (rudder rate dt): rudder movement, 1 at full rate
@@ -57,10 +59,10 @@ TABLE = (  # term, definition (the README's reward table; a test keeps it equal 
                  "V_trawl through the water in the episode's current (g = c_t + sqrt(V^2 - c_n^2)); 1 per step on "
                  "schedule, nothing more for running faster"),
     ("cross_track", "- min(\\|e\\|, w) / w (`reward.cross_track_scale_m`, default the corridor half-width w = 157 m): "
-                    "linear over the whole corridor"),
+                    "linear over the whole corridor; e the gear's cross-track (`task.reference: ship`: the ship's)"),
     ("heading", "- \\|heading error\\| / pi (0 by default: a cross current needs a crab angle)"),
-    ("speed", "- min(\\|u_w - V_trawl\\|, V_trawl) / V_trawl (`reward.speed_scale_kn`, default V_trawl = 3 kn): speed "
-              "through the water"),
+    ("speed", "- min(\\|V_g - V_trawl\\|, V_trawl) / V_trawl (`reward.speed_scale_kn`, default V_trawl = 3 kn): the "
+              "trawl speed V_g, the gear's speed through the water (`task.speed: log`: the surge log u_w)"),
     ("rudder", "- \\|d delta\\| / (2.32 deg/s x dt), rudder movement"),
     ("rpm", "- \\|d n_ref\\| / (10 rpm/s x dt), rpm set-point movement"),
     ("thruster", "- P / P_rated = -(T / T_max)^1.5"),
@@ -80,13 +82,14 @@ def markdown_table() -> str:
 
 def weighted_terms(xp, q: dict, c: dict) -> dict:
     """Weight x term for every TERMS entry, in xp. ``q``: progress (m along the track this step), pace (m/s, the
-    schedule's ground speed on the ship's leg), cross_track (m), heading_error (rad), u_water (m/s), d_delta (rad),
+    schedule's ground speed on the task point's leg), cross_track (m, the task point's), heading_error (rad), speed
+    (m/s: the paid speed, the trawl speed or the surge log), d_delta (rad),
     d_n_ref (rev/s), thruster_power (P / P_rated), exited and finished (1.0 or 0.0); ``c``: CONSTANTS."""
     raw = {
         "progress": xp.fmax(xp.fmin(q["progress"] / (q["pace"] * c["dt"]), 1.0), -1.0),
         "cross_track": -xp.fmin(xp.abs(q["cross_track"]), c["corridor"]) / c["cross_track_scale"],
         "heading": -xp.abs(q["heading_error"]) / math.pi,
-        "speed": -xp.fmin(xp.abs(q["u_water"] - c["speed"]), c["speed"]) / c["speed_scale"],
+        "speed": -xp.fmin(xp.abs(q["speed"] - c["speed"]), c["speed"]) / c["speed_scale"],
         "rudder": -xp.abs(q["d_delta"]) / c["rudder_step"],
         "rpm": -xp.abs(q["d_n_ref"]) / c["rpm_step"],
         "thruster": -q["thruster_power"],

@@ -9,7 +9,7 @@ What differs from the plant (ship.integrator over ship.model), and why:
   inside the step): delta' = delta_rate, n_ref' = n_ref_rate, azimuth' = azimuth_rate, and the thruster's
   first-order lag thrust' = (thrust_cmd - thrust) / tau. The azimuth is never wrapped;
 * the trawl model may be replaced (``PredictionSpec.trawl_model``: the smooth taut variant);
-* the second shaft and the overload timer are left out (a twin screw is predicted with both shafts at n);
+* the second shaft, the overload timer and the overload integral are left out (a twin screw is predicted with both shafts at n);
 * the shaft and governor ODE are kept (the governor's slow pole makes n = n_ref a poor prediction);
 * three body-axis acceleration biases (``bias_u``, ``bias_v`` m/s^2, ``bias_r`` rad/s^2) are added to
   u', v', r' as parameters: the disturbance observer's estimate of what the model does not know.
@@ -37,7 +37,7 @@ from ship.xp import smooth_casadi_ops
 
 from .config import PredictionSpec
 
-LEFT_OUT = ("n_2", "governor_2", "overload_time")
+LEFT_OUT = ("n_2", "governor_2", "overload_time", "overload_excess")
 BIASES = ("bias_u", "bias_v", "bias_r")
 PARAMETERS = ENVIRONMENT + BIASES
 SIGNALS = ("shaft_torque_ratio", "overload_margin", "thruster_power_ratio", "u_water_ms", "v_water_ms")

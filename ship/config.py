@@ -256,6 +256,23 @@ class ThrusterNominal(Frozen):
     eta_m: Annotated[float, Field(gt=0, le=1)]
 
 
+class ThrusterSupply(Frozen):
+    """Where the thruster motor's power comes from (physics.md section 10; every field ASSUMED there, with sources).
+
+    ``pto``: a shaft generator (power take-off) on the main engine, as on most stern trawlers of this size: the
+    generator's torque loads the engine beside the propeller, so the engine load and the overload signal include
+    the thruster. ``generators``: auxiliary generator sets; their capacity limits the thruster and the engine does
+    not see it. Either way the power management system caps the thruster's thrust so that its electric demand
+    stays within ``capacity_kw`` (kW electric) and, for a PTO, sheds the thruster as the engine's speed falls below
+    its set point (``shed_rpm`` below it, nothing is left; ship.thruster). ``efficiency``: from the engine's shaft (or the generator sets'
+    terminals, for ``generators``) to the thruster motor's output, -."""
+
+    source: Literal["pto", "generators"]
+    capacity_kw: Positive
+    efficiency: Annotated[float, Field(gt=0, le=1)]
+    shed_rpm: Positive = 3.0  # pto: the thruster is shed entirely this far (rpm) below the engine's set point
+
+
 class ThrusterConfig(Frozen):
     model: Literal["azimuth"]
     x_lpp: float
@@ -264,6 +281,7 @@ class ThrusterConfig(Frozen):
     loss_factors: dict[str, Annotated[float, Field(gt=0, le=1)]]
     slew_rate_deg_s: Positive
     time_constant_s: Positive
+    supply: Optional[ThrusterSupply] = None  # None: a power source outside the model (no charge, no cap)
 
 
 TOWED_GEAR_FIELDS = ("gear_mass_t", "gear_added_mass_t", "warp_axial_stiffness_MN", "warp_weight_in_water_N_m")

@@ -16,7 +16,7 @@ from .config import VesselConfig, load_vessel_config
 from .current_load import CurrentLoad, relative_current
 from .hull import build_hull
 from .layout import COMMANDS, ENV_IDX, ENVIRONMENT, IDX, KINEMATIC, STATE
-from .overload import overload_indicator, torque_ratio
+from .overload import engine_load_ratio, overload_excess_rate, overload_indicator
 from .plant import MODES, Engine, build_engine
 from .propeller import Propeller, build_propeller
 from .propulsors import Inflow as PropellerInflow
@@ -42,6 +42,8 @@ class ModelOptions:
     trawl_model: None (the vessel's), 'towed_gear', 'taut' or 'constant_pull' (ship.trawl).
     thrust_command_limit: None (the thruster's effective maximum) or a larger limit in N, for capability
         searches that ask how much thrust a case would need beyond the installed unit.
+    thruster_supply: True (the vessel's ``thruster.supply``: the PTO charges the engine and caps the thrust) or
+        False (the power comes from outside the model, as in paper 004's analyses).
     """
 
     wind_model: str = "dnv"
@@ -49,6 +51,7 @@ class ModelOptions:
     trawl_model: Optional[str] = None
     thrust_command_limit: Optional[float] = None
     engine_mode: Optional[str] = None
+    thruster_supply: bool = True
 
     def __post_init__(self) -> None:
         WIND_MODELS.get(self.wind_model)
@@ -63,7 +66,8 @@ class ModelOptions:
     def tag(self) -> str:
         limit = "" if self.thrust_command_limit is None else f"_T{self.thrust_command_limit:.0f}"
         engine = "" if self.engine_mode is None else f"_{self.engine_mode}"
-        return f"{self.wind_model}_{self.current}_{self.trawl_model or 'default'}{limit}{engine}"
+        supply = "" if self.thruster_supply else "_outside"
+        return f"{self.wind_model}_{self.current}_{self.trawl_model or 'default'}{limit}{engine}{supply}"
 
 
 @dataclass(frozen=True)
@@ -119,7 +123,11 @@ class ShipModel:
         self.propeller: Propeller = build_propeller(p, rho, h.lpp_m, t)
         self.propellers = PropellerSet(p, self.propeller, rho)
         self.rudder = build_rudder(cfg.rudder, h.lpp_m, rho, p.diameter_m, self.pitch, p.wake.w_p0)
-        self.thruster: Optional[AzimuthThruster] = build_thruster(cfg.thruster, h.lpp_m) if cfg.thruster else None
+        thruster_cfg = cfg.thruster
+        if thruster_cfg is not None and not self.options.thruster_supply:
+            thruster_cfg = thruster_cfg.model_copy(update={"supply": None})
+        self.thruster: Optional[AzimuthThruster] = (
+            build_thruster(thruster_cfg, h.lpp_m, cfg.engine.rated_rpm / 60.0 if cfg.engine else None) if thruster_cfg else None)
         if self.thruster is not None and self.options.thrust_command_limit is not None:
             self.thruster = dataclasses.replace(self.thruster, command_limit=self.options.thrust_command_limit)
         trawl_cfg = cfg.trawl
@@ -193,6 +201,8 @@ class ShipModel:
         out["rudder"] = self.rudder.forces(xp, inflow, s["delta"])
         if self.thruster is not None:
             out["thruster"] = self.thruster.forces(xp, s["azimuth"], s["thrust"])
+            out["thruster_power"] = self.thruster.motor_power(xp, s["thrust"])
+            out["pto_torque"] = self.thruster.pto_torque(xp, s["thrust"], s["n"])  # on the first (or only) shaft
         if self.wind is not None:
             speed, angle = relative_wind(xp, env["wind_speed"], env["wind_from"], psi, u, v)
             out["wind"] = self.wind.forces(xp, speed, angle)
@@ -205,6 +215,17 @@ class ShipModel:
             trawl = self.trawl.loads(xp, s, self._water(env), substep)
             out["trawl"], out["gear_rates"], out["warp_tension"] = trawl.forces, trawl.rates, trawl.tension
         return out
+
+    def trawl_speed(self, xp, s: dict, env: dict, forces: dict):
+        """The gear's speed through the water (m/s), as a flow sensor in the trawl reads it: its ground velocity (the
+        rate of its position states) minus the current at the gear. A trawl without gear states (``constant_pull``,
+        or no trawl) reads the ship's speed through the water |V_w|, which the steady tow gives the gear too."""
+        rates = forces.get("gear_rates", {})
+        if "gear_x" not in rates:
+            return xp.sqrt(forces["ur"] * forces["ur"] + forces["vr"] * forces["vr"])
+        water = self._water(env)
+        wn, we = rates["gear_x"] - water["current_north"], rates["gear_y"] - water["current_east"]
+        return xp.sqrt(wn * wn + we * we)
 
     def _water(self, env: dict) -> dict:
         """The environment as the trawl gear sees it: with the current as a load only, the water is at rest."""
@@ -239,12 +260,15 @@ class ShipModel:
         psi, u, v = s["psi"], s["u"], s["v"]
         c, sn = xp.cos(psi), xp.sin(psi)
         out = {"x": u * c - v * sn, "y": u * sn + v * c, "psi": r, "u": du, "v": dv, "r": dr}
-        out["overload_time"] = overload_indicator(xp, torque_ratio(self, f, u))
+        load = engine_load_ratio(self, f, u)
+        out["overload_time"] = overload_indicator(xp, load)
+        out["overload_excess"] = overload_excess_rate(xp, load)
         eng = self.engine
         if eng is not None and eng.mode != "ideal":
-            for name, gov, q_prop in zip(self.propellers.states, ("governor", "governor_2"), f["shaft_torques"]):
+            pto = (f.get("pto_torque", 0.0),) + (0.0,) * (len(f["shaft_torques"]) - 1)
+            for name, gov, q_prop, q_pto in zip(self.propellers.states, ("governor", "governor_2"), f["shaft_torques"], pto):
                 q_engine, out[gov] = eng.torque(xp, s[name], s["n_ref"], s[gov])
-                out[name] = eng.shaft_acceleration(q_engine, q_prop)
+                out[name] = eng.shaft_acceleration(q_engine, q_prop + q_pto)
         out.update(f.get("gear_rates", {}))
         return out
 
@@ -276,7 +300,7 @@ class ShipModel:
         if self.engine is None:
             return state
         f = self.forces(numpy_ops, {n: state[:, i] for i, n in enumerate(STATE)}, {n: env[:, i] for i, n in enumerate(ENVIRONMENT)})
-        q = np.broadcast_to(f["prop_torque"], state.shape[:1])
+        q = np.broadcast_to(f["prop_torque"] + f.get("pto_torque", 0.0), state.shape[:1])
         state[:, IDX["governor"]] = self.engine.initial_governor(state[:, IDX["n"]], q)
         state[:, IDX["governor_2"]] = state[:, IDX["governor"]]
         return state

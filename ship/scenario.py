@@ -67,6 +67,9 @@ class ScenarioConfig(Frozen):
     heading_deg: Direction = 0.0
     duration_s: Annotated[float, Field(gt=0)] = 180.0
     rpm: Optional[Annotated[float, Field(gt=0)]] = None  # default: the vessel's approach rpm
+    # where the thruster's power comes from: the vessel's supply (thruster.supply: a PTO on the trawler), or from
+    # outside the model (paper 004's analyses, which give the thruster's rating but not its supply)
+    thruster_supply: Literal["vessel", "outside"] = "vessel"
 
     @field_validator("beaufort")
     @classmethod
@@ -126,7 +129,8 @@ def resolve_weather(scenario: ScenarioConfig, model: ShipModel) -> Weather:
 
 
 def options_for(scenario: ScenarioConfig) -> ModelOptions:
-    return ModelOptions(wind_model=scenario.wind.model, current=scenario.current.treatment, trawl_model=scenario.trawl.model)
+    return ModelOptions(wind_model=scenario.wind.model, current=scenario.current.treatment, trawl_model=scenario.trawl.model,
+                        thruster_supply=scenario.thruster_supply == "vessel")
 
 
 def model_for(scenario: ScenarioConfig, vessel=None) -> ShipModel:

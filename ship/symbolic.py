@@ -17,10 +17,10 @@ import casadi as ca
 from .integrator import as_mapping, substeps
 from .layout import COMMANDS, ENVIRONMENT, STATE
 from .model import ModelOptions, ShipModel, load_model
-from .overload import overload_margin, power_ratio, torque_ratio
+from .overload import engine_load_ratio, overload_margin, power_ratio, propeller_torque_ratio
 from .xp import casadi_ops
 
-SIGNALS = ("shaft_torque_ratio", "overload_margin", "prop_thrust_N", "prop_torque_Nm", "thruster_power_ratio",
+SIGNALS = ("shaft_torque_ratio", "engine_load_ratio", "overload_margin", "prop_thrust_N", "prop_torque_Nm", "thruster_power_ratio",
            "u_water_ms", "v_water_ms")
 
 
@@ -51,7 +51,8 @@ def _signals_function(model: ShipModel, name: str, xp) -> ca.Function:
     f = model.forces(xp, s, as_mapping(ENVIRONMENT, ca.vertsplit(p)))
     like = s["u"]
     values = {
-        "shaft_torque_ratio": torque_ratio(model, f, like),
+        "shaft_torque_ratio": propeller_torque_ratio(model, f, like),
+        "engine_load_ratio": engine_load_ratio(model, f, like),
         "overload_margin": overload_margin(model, f, like),
         "prop_thrust_N": f["prop_thrust"] + 0.0 * like,
         "prop_torque_Nm": f["prop_torque"] + 0.0 * like,

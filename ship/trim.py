@@ -47,7 +47,7 @@ from .codegen import compile_batch
 from .integrator import as_mapping
 from .layout import ENV_IDX, ENVIRONMENT, STATE
 from .model import ShipModel
-from .overload import torque_ratio
+from .overload import engine_load_ratio
 from .xp import casadi_ops, numpy_ops, wrap_angle
 
 NEWTON_ITERATIONS = 40
@@ -123,7 +123,7 @@ def _residual_function(model: ShipModel) -> ca.Function:
     s = _trim_state(casadi_ops, model, psi, delta, n, as_mapping(_KNOWN, ca.vertsplit(known)))
     d = model.derivatives(casadi_ops, s, as_mapping(ENVIRONMENT, ca.vertsplit(p)))
     residual = ca.vertcat(d["u"], d["v"], d["r"] * model.lpp)
-    torque = torque_ratio(model, model.forces(casadi_ops, s, as_mapping(ENVIRONMENT, ca.vertsplit(p))), psi)
+    torque = engine_load_ratio(model, model.forces(casadi_ops, s, as_mapping(ENVIRONMENT, ca.vertsplit(p))), psi)
     return ca.Function("trim_residual", [z, known, p], [residual, ca.jacobian(residual, z), torque])
 
 

@@ -150,16 +150,18 @@ def test_nan_command_is_a_clear_error(trawler_sim, trawler):
 
 
 def test_actuator_rates_and_limits(trawler, trawler_sim):
-    """Rudder moves at 2.32 deg/s to at most 35 deg; rpm command rate 10 rpm/s; thrust lag 5 s; azimuth 12 deg/s."""
+    """Rudder moves at 2.32 deg/s to at most 35 deg; rpm command rate 10 rpm/s; thrust lag 5 s; azimuth 12 deg/s. The
+    thrust command, 90 % of T_max, is under the PTO's cap at these shaft speeds (tests/test_trawl_task.py tests the
+    cap: 98.6 % of T_max at 88 rpm)."""
     s = trawler.initial_state(1.5432, 88 / 60)
-    cmd = np.array([[math.radians(60), 100 / 60, math.radians(90), 5e5]])
+    cmd = np.array([[math.radians(60), 100 / 60, math.radians(90), 0.9 * trawler.max_thrust]])
     env = trawler.environment()
     s1 = trawler_sim.control_step(s, cmd, env)
     assert math.degrees(s1[0, IDX["delta"]]) == pytest.approx(2.32)
     assert s1[0, IDX["n_ref"]] * 60 == pytest.approx(98.0)  # the set point moves at 10 rpm/s
     assert 88.0 < s1[0, IDX["n"]] * 60 < 98.0  # the shaft follows through the governor and its inertia
     assert math.degrees(s1[0, IDX["azimuth"]]) == pytest.approx(12.0)
-    assert s1[0, IDX["thrust"]] == pytest.approx(trawler.max_thrust * (1 - math.exp(-1 / 5)))
+    assert s1[0, IDX["thrust"]] == pytest.approx(0.9 * trawler.max_thrust * (1 - math.exp(-1 / 5)))
     for _ in range(30):
         s1 = trawler_sim.control_step(s1, cmd, env)
     assert math.degrees(s1[0, IDX["delta"]]) == pytest.approx(35.0)

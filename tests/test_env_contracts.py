@@ -57,13 +57,13 @@ def test_autoreset_step_reset_info_keeps_its_types():
 
 # ------------------------------------------------------------------------------------------- observations
 def test_decode_refuses_a_wrong_shape_naming_it():
-    """observations.decode takes (N, 18) observations: a 1-D row or a row with a column too many or too few is
+    """observations.decode takes (N, 24) observations: a 1-D row or a row with a column too many or too few is
     refused with a ValueError that says the shape expected and the shape given."""
     from envs.observations import NAMES, decode
 
-    assert len(NAMES) == 18
-    for shape in ((18,), (2, 17), (2, 19)):
-        with pytest.raises(ValueError, match=rf"^obs must have shape \(N, 18\), got {re.escape(str(shape))}$"):
+    assert len(NAMES) == 24
+    for shape in ((24,), (2, 23), (2, 25)):
+        with pytest.raises(ValueError, match=rf"^obs must have shape \(N, 24\), got {re.escape(str(shape))}$"):
             decode(np.zeros(shape), {})
 
 
@@ -74,7 +74,7 @@ def test_decode_of_float32_observations_is_done_in_float64():
     from envs.observations import NAMES, decode
 
     scales = {"speed": 1.5, "corridor": 157.0, "along_scale": 800.0, "waypoint_scale": 500.0, "rudder_max": 0.6,
-              "n_mid": 88.0 / 60.0, "n_half": 12.0 / 60.0, "max_thrust": 175e3, "clip": 5.0}
+              "n_mid": 88.0 / 60.0, "n_half": 12.0 / 60.0, "max_thrust": 175e3, "warp": 500.0, "clip": 5.0}
     obs = np.zeros((1, len(NAMES)), dtype=np.float32)
     obs[0, NAMES.index("along_track")] = 0.1
     obs[0, NAMES.index("rpm")] = 0.3
@@ -187,7 +187,7 @@ def test_same_step_autoreset_marks_the_final_observation_and_info():
     *_, truncated, info = venv.step(np.zeros((2, 4)))
     assert truncated.tolist() == [True, True]
     assert info["_final_obs"].tolist() == [True, True] and info["_final_info"].tolist() == [True, True]
-    assert info["final_obs"].dtype == object and info["final_obs"][0].shape == (18,)
+    assert info["final_obs"].dtype == object and info["final_obs"][0].shape == (24,)
     assert info["final_info"]["_cost"].tolist() == [True, True]
     assert info["final_info"]["time_s"].tolist() == [1.0, 1.0]  # one control interval of 1 s
 
@@ -202,16 +202,16 @@ def test_sb3_adapter_defaults_to_one_ship():
 
 
 def test_vector_env_spaces_metadata_and_refused_modes():
-    """A vector env of 3 ships: batched spaces (3, 4) and (3, 18); its own metadata says its autoreset mode (gymnasium's
+    """A vector env of 3 ships: batched spaces (3, 4) and (3, 24); its own metadata says its autoreset mode (gymnasium's
     wrappers read it), the class keeps NEXT_STEP; an unsupported render or autoreset mode is refused naming it."""
     from gymnasium.vector import AutoresetMode
 
     from envs import TrackKeepingVectorEnv
 
     venv = TrackKeepingVectorEnv(3, autoreset_mode="SameStep")
-    assert venv.action_space.shape == (3, 4) and venv.observation_space.shape == (3, 18)
+    assert venv.action_space.shape == (3, 4) and venv.observation_space.shape == (3, 24)
     assert venv.single_action_space.low.tolist() == [-1.0] * 4 and venv.single_action_space.high.tolist() == [1.0] * 4
-    assert venv.single_observation_space.low.tolist() == [-5.0] * 18  # the default clip
+    assert venv.single_observation_space.low.tolist() == [-5.0] * 24  # the default clip
     assert venv.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP
     assert TrackKeepingVectorEnv.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
     with pytest.raises(ValueError, match=r"^render_mode must be one of \['rgb_array'\] or None, got 'human'$"):
@@ -244,7 +244,8 @@ def test_a_half_second_control_interval_scales_time_limits_and_rates(tmp_path):
     (tmp_path / "calm_half.yaml").write_text(f"name: calm_half\ndescription: calm, 0.5 s interval (tests)\nvessel: "
                                              f"{tmp_path / 'trawler_half_second.yaml'}\nduration_s: 600\n")
     config = {"weather": {"scenarios": [str(tmp_path / "calm_half.yaml")], "random_directions": False},
-              "initial": {"cross_track_m": 0, "heading_deg": 0}, "reward": {"weights": ALL_ONE}}
+              "initial": {"cross_track_m": 0, "heading_deg": 0}, "reward": {"weights": ALL_ONE},
+              "task": {"reference": "ship", "speed": "log"}}
     core = TrackKeepingCore(load_env_config(config), 1)
     assert core.dt == 0.5
     assert core.max_episode_steps == math.ceil(800.0 / (0.75 * V) / 0.5) == 1383
@@ -329,7 +330,8 @@ def test_a_ship_passes_the_waypoint_of_a_two_leg_track():
     from ship.model import IDX
 
     config = {"weather": {"scenarios": ["bf6"], "random_directions": False}, "initial": {"cross_track_m": 0, "heading_deg": 0},
-              "track": {"kind": "waypoints", "points_m": [[0.0, 0.0], [20.0, 0.0], [400.0, 0.0]]}}
+              "track": {"kind": "waypoints", "points_m": [[0.0, 0.0], [20.0, 0.0], [400.0, 0.0]]},
+              "task": {"reference": "ship", "speed": "log"}}
     core = TrackKeepingCore(load_env_config(config), 1)
     core.reset(np.array([0]))
     segments = []
@@ -396,7 +398,8 @@ def test_the_ship_starts_at_the_first_waypoint_of_a_track_off_the_origin():
     from ship.model import IDX
 
     config = {"initial": {"cross_track_m": 0, "heading_deg": 0, "settled": False},
-              "track": {"kind": "waypoints", "points_m": [[100.0, -50.0], [400.0, 250.0]]}}
+              "track": {"kind": "waypoints", "points_m": [[100.0, -50.0], [400.0, 250.0]]},
+              "task": {"reference": "ship", "speed": "log"}}
     core = TrackKeepingCore(load_env_config(config), 1)
     assert core.track.pose_at_start() == pytest.approx((100.0, -50.0, math.radians(45.0)), abs=1e-12)
     core.reset(np.array([0]))
@@ -419,7 +422,8 @@ def test_initial_offsets_follow_the_documented_draws(tmp_path):
 
     (tmp_path / "calm.yaml").write_text("name: calm\ndescription: calm water (tests)\nvessel: trawler\nduration_s: 600\n")
     config = {"weather": {"scenarios": [str(tmp_path / "calm.yaml")], "random_directions": False},
-              "track": {"kind": "straight", "length_m": 800.0, "course_deg": 30.0}}
+              "track": {"kind": "straight", "length_m": 800.0, "course_deg": 30.0},
+              "task": {"reference": "ship", "speed": "log"}}
     core = TrackKeepingCore(load_env_config(config), 1)
     chi = math.radians(30.0)
     for seed in (1, 2, 3):
@@ -447,7 +451,8 @@ def test_reward_scales_from_the_config():
     from tests.test_env_values import ALL_ONE, V, calm_env, evaluate, hand_state
 
     config = {"weather": {"scenarios": ["bf6"], "random_directions": False},
-              "reward": {"weights": ALL_ONE, "cross_track_scale_m": 50.0, "speed_scale_kn": 1.0}}
+              "reward": {"weights": ALL_ONE, "cross_track_scale_m": 50.0, "speed_scale_kn": 1.0},
+              "task": {"reference": "ship", "speed": "log"}}
     core = TrackKeepingCore(load_env_config(config), 1)
     s = hand_state(core, x=100.0, y=30.0, u=1.3, n=units.rpm_to_rps(88.0))
     o = evaluate(core, "compiled", s, s, 100.0, 100.0, calm_env(core))
@@ -560,7 +565,8 @@ def test_same_step_reset_info_only_at_the_rows_of_the_ships_that_ended():
     venv.reset(seed=0)
     core = venv.core
     core.state = core.state.copy()
-    core.state[[0, 2], IDX["y"]] = core.corridor + 10.0
+    core.state[[0, 2], IDX["y"]] += core.corridor + 10.0 - core.state[[0, 2], IDX["gear_y"]]  # the whole tow moves
+    core.state[[0, 2], IDX["gear_y"]] = core.corridor + 10.0  # the task point, the gear, beyond the corridor edge
     _, _, terminated, _, info = venv.step(np.zeros((3, 4)))
     assert terminated.tolist() == [True, False, True]
     assert info["_time_limit_s"].tolist() == [True, False, True]

@@ -14,6 +14,7 @@ import pytest
 import envs
 from envs import PRESETS, TrackKeepingEnv, TrackKeepingVectorEnv
 from envs.config import ConfigError
+from ship.model import IDX
 from envs.observations import NAMES
 
 HEAD = {"wind_from_deg": 0.0, "wave_from_deg": 0.0, "current_from_deg": 0.0}
@@ -24,9 +25,11 @@ COL = {name: i for i, name in enumerate(NAMES)}
 @pytest.mark.parametrize("env_id", sorted(PRESETS))
 def test_along_track_and_waypoint_distance_stay_in_range(env_id):
     """The AGENTS autopilot (normal operation) on every preset, weather from ahead where the preset draws it, for the
-    whole episode (up to 1,262 s against the head current): along_track within [-1, 1] and waypoint_distance within
-    [0, 1] while the ship is in the corridor. Before: waypoint_distance 4 at the start of an 800 m leg, along_track
-    -2.25 after 600 s against a 0.75 m/s head current."""
+    whole episode (up to 1,963 s against the head current): waypoint_distance within [0, 1] (0 past the last waypoint,
+    which the ship passes a warp length before its gear) and along_track, against the planned schedule s_plan = V_min t
+    (no current in it), within [-V_min T / L, 1]: at most the plan's whole run behind (a ship stopped at the start at the
+    time limit T) and at most the track length L ahead (the episode ends there). Before: waypoint_distance 4 at the
+    start of an 800 m leg, along_track -2.25 after 600 s against a 0.75 m/s head current."""
     import agents
 
     venv = gym.make_vec(env_id, 1, vectorization_mode="vector_entry_point", initial={"cross_track_m": 0, "heading_deg": 0})
@@ -35,15 +38,17 @@ def test_along_track_and_waypoint_distance_stay_in_range(env_id):
     random = venv.core.config.weather.random_directions
     obs, _ = venv.reset(seed=0, options={"weather": [HEAD if random else None]})
     info = agents.reset_instruments(venv)
-    worst = np.zeros(2)
+    core = venv.core
+    behind = core.slowest * core.max_steps[0] * core.dt / core.track.total_length
+    low = high = 0.0
     for _ in range(venv.core.max_episode_steps):
         obs, _, terminated, truncated, step_info = venv.step(ctl.act(obs, info))
         info = agents.instrument_info(step_info)
         if terminated[0] or truncated[0]:
             break
-        worst = np.maximum(worst, [abs(obs[0, COL["along_track"]]), abs(obs[0, COL["waypoint_distance"]] - 0.5)])
+        low, high = min(low, obs[0, COL["along_track"]]), max(high, obs[0, COL["along_track"]])
         assert 0.0 <= obs[0, COL["waypoint_distance"]] <= 1.0
-    assert worst[0] <= 1.0, f"along_track reached {worst[0]:.2f}"
+    assert -behind - 1e-6 <= low and high <= 1.0, f"along_track reached {low:.2f} .. {high:.2f} (bound {-behind:.2f})"
 
 
 # ------------------------------------------------------------------------------------------- item 8
@@ -155,7 +160,10 @@ def test_fixed_weather_keeps_the_seeded_draws():
     _, info = fixed.reset(seed=9, options={"weather": {"scenario": plain.core.config.weather.scenarios[
         plain.core.weather.scenario[0]], "wind_from_deg": 45.0, "current_from_deg": 270.0}})
     assert info["wind_from_deg"] == pytest.approx(45.0) and info["current_from_deg"] == pytest.approx(270.0)
-    assert plain.core.state[0, 0:2].tolist() != [] and np.array_equal(plain.core.state[:, :2], fixed.core.state[:, :2])
+    # the task point (the gear) starts at the same drawn offset; the ship stands where the gear's streaming in that
+    # weather puts it
+    gear = [IDX["gear_x"], IDX["gear_y"]]
+    np.testing.assert_allclose(plain.core.state[:, gear], fixed.core.state[:, gear], atol=1e-9)
     np.testing.assert_array_equal(plain.core.weather.gusts.phasor, fixed.core.weather.gusts.phasor)
 
 

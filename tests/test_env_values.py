@@ -40,7 +40,10 @@ def calm(tmp_path_factory) -> str:
 
 
 def make_core(calm: str, n: int = 1, **overrides) -> TrackKeepingCore:
-    config = {"weather": {"scenarios": [calm], "random_directions": False}, "initial": {"cross_track_m": 0, "heading_deg": 0}}
+    """A core in calm water; the ship's track and the surge log are the task unless ``task`` says otherwise (the
+    gear's task has its own tests, which put the gear where they need it)."""
+    config = {"weather": {"scenarios": [calm], "random_directions": False}, "initial": {"cross_track_m": 0, "heading_deg": 0},
+              "task": {"reference": "ship", "speed": "log"}}
     config.update(overrides)
     return TrackKeepingCore(load_env_config(config), n)
 
@@ -63,12 +66,13 @@ def calm_env(core: TrackKeepingCore, **values) -> np.ndarray:
 
 
 def evaluate(core: TrackKeepingCore, backend: str, previous, state, along_prev: float, along_ref: float, env,
-             segment: int = 0) -> dict:
-    """The step kernel's outputs by name for one hand-made transition (compiled C or the numpy reference)."""
+             segment: int = 0, gear_segment: int | None = None) -> dict:
+    """The step kernel's outputs by name for one hand-made transition (compiled C or the numpy reference); ``along_ref``
+    is the planned schedule's position (m), ``gear_segment`` the gear's leg (default the ship's)."""
     if backend == "numpy":
         core.kernel = StepKernel(core.model, backend="numpy")
-    out = core._kernel(previous, state, np.array([segment]), np.array([along_prev]), np.array([along_ref]), env,
-                       core.constants[:1])
+    out = core._kernel(previous, state, np.array([segment]), np.array([gear_segment if gear_segment is not None else segment]),
+                       np.array([along_prev]), np.array([along_ref]), env, core.constants[:1])
     return {name: float(out[0, i]) for name, i in OUT_IDX.items()}
 
 
@@ -236,7 +240,7 @@ def test_finish_pays_for_ending_on_the_line_only_at_the_last_waypoint(calm, back
 
 def test_weighted_terms_scale_with_their_weights():
     """weighted_terms: each term is weight x raw (here weights 2, 3, ...), so a doubled term would show."""
-    q = {"progress": 0.5, "pace": 1.0, "cross_track": -10.0, "heading_error": -0.2, "u_water": 1.0, "d_delta": -0.01,
+    q = {"progress": 0.5, "pace": 1.0, "cross_track": -10.0, "heading_error": -0.2, "speed": 1.0, "d_delta": -0.01,
          "d_n_ref": 0.02, "thruster_power": 0.3, "exited": 1.0, "finished": 1.0}
     c = {"speed": 1.5, "corridor": 100.0, "dt": 2.0, "cross_track_scale": 50.0, "speed_scale": 0.5, "rudder_step": 0.04,
          "rpm_step": 0.1, "finish_scale": 25.0}
@@ -359,9 +363,16 @@ def test_decode_inverts_every_column_inside_the_clip(calm):
     decoded = observations.decode(core.obs.astype(np.float64), core.scales)
     s = {n: core.state[:, i] for i, n in enumerate(STATE)}
     frame = core.track.frame(core.segment, s["x"], s["y"])
-    sig = {n: core.out[:, OUT_IDX[n]] for n in ("u_water", "shaft_torque_ratio", "apparent_wind_speed", "apparent_wind_angle")}
+    gear_frame = core.track.frame(core.gear_segment, s["gear_x"], s["gear_y"])
+    tow = core.model.trawl.x_tow
+    dn = s["gear_x"] - s["x"] - tow * np.cos(s["psi"])
+    de = s["gear_y"] - s["y"] - tow * np.sin(s["psi"])
+    gear_body = (dn * np.cos(s["psi"]) + de * np.sin(s["psi"]), -dn * np.sin(s["psi"]) + de * np.cos(s["psi"]))
+    sig = {n: core.out[:, OUT_IDX[n]] for n in ("u_water", "v_water", "shaft_torque_ratio", "engine_load_ratio",
+                                                "apparent_wind_speed", "apparent_wind_angle", "trawl_speed")}
     heading = core.out[:, OUT_IDX["heading_error"]]
-    value = observations.physical(numpy_ops, s, sig, frame, core.along_ref, heading, core.scales)
+    value = observations.physical(numpy_ops, s, sig, frame, gear_frame, gear_body, core.along - core.along_plan, heading,
+                                  core.scales)
     for k, name in enumerate(observations.NAMES):
         inside = np.abs(core.obs[:, k]) < core.scales["clip"]
         assert inside.any(), name

@@ -210,13 +210,15 @@ def test_random_action_soak(env_id):
     """25,600 random-action ship-steps per preset (128 ships x 200 steps, batched, through autoresets): finite
     observations in their box, finite rewards and costs, physical states."""
     n, steps = 128, 200
-    venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point")
+    # episodes truncated at 150 steps, so the soak goes through autoresets (the gear, a warp length behind, keeps a
+    # randomly steered ship's task in the corridor for longer than 200 steps)
+    venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", max_episode_steps=150)
     core = venv.core
     m = core.model
     obs, _ = venv.reset(seed=1)
     rng = np.random.default_rng(5)
     clip = core.config.observation.clip
-    resets = 0
+    resets = clipped_seen = 0
     for _ in range(steps):
         obs, reward, terminated, truncated, info = venv.step(random_actions(rng, (n, 4), 1.5))
         resets += int((terminated | truncated).sum())
@@ -230,6 +232,8 @@ def test_random_action_soak(env_id):
         assert s[:, IDX["n"]].min() >= 0.0 and s[:, IDX["n"]].max() <= m.limits.n_max * 1.05
         assert s[:, IDX["thrust"]].min() >= -1e-6 and s[:, IDX["thrust"]].max() <= m.max_thrust * (1 + 1e-9)
         assert (s[:, IDX["overload_time"]] <= core.steps * core.dt + 1e-9).all()
+        # the overload integral: max(L - 1, 0) dt with L at most the torque limiter's 1.1 plus the PTO's rated share
+        assert (s[:, IDX["overload_excess"]] >= 0).all() and (s[:, IDX["overload_excess"]] <= s[:, IDX["overload_time"]] + 1e-9).all()
         assert (core.weather.env[:, ENV_IDX["wind_speed"]] >= 0).all()
         if not isinstance(m.trawl, ConstantPullTrawl):
             tow_n = s[:, IDX["x"]] + m.trawl.x_tow * np.cos(s[:, IDX["psi"]])
@@ -238,7 +242,8 @@ def test_random_action_soak(env_id):
             # stretched no further than the gear's drag at the speed bound above (8 m/s, plus 1.5 m/s of current)
             drag = m.default_pull * ((8.0 + 1.5) / m.trawl.reference_speed) ** 2
             assert warp.max() <= m.trawl.warp_length + m.trawl.stretch(drag)
-        assert info["clipped_actions"].max() >= 1  # actions up to 1.5 are clipped and counted
+        clipped_seen = max(clipped_seen, int(info["clipped_actions"].max()))
+    assert clipped_seen >= 1  # actions up to 1.5 are clipped and counted
     assert resets > 0  # and the soak went through autoresets
 
 
@@ -357,13 +362,17 @@ def test_kernel_compiled_equals_numpy_and_signals_equal_ship_overload():
     core = venv.core
     state, env = core.state, core.weather.env
     previous = state + rng.normal(0, 0.01, state.shape)
-    args = (previous, state, core.segment, core.along - 1.0, core.along + 3.0, env, core.constants)
+    args = (previous, state, core.segment, core.gear_segment, core.along - 1.0, core.along + 3.0, env, core.constants)
     compiled = core._kernel(*args)
     core.kernel = StepKernel(core.model, backend="numpy")
     reference = core._kernel(*args)
     np.testing.assert_allclose(compiled, reference, rtol=1e-10, atol=1e-10)
     torque = compiled[:, envs.kernel.OUT_IDX["shaft_torque_ratio"]]
     np.testing.assert_allclose(torque, shaft_torque_ratio(core.model, state, env), rtol=1e-12)
+    from ship.overload import engine_load
+    load = compiled[:, envs.kernel.OUT_IDX["engine_load_ratio"]]
+    np.testing.assert_allclose(load, engine_load(core.model, state, env), rtol=1e-12)
+    assert (load > torque + 1e-6).any()  # random thruster actions: the PTO loads the engine beside the propeller
     speed, angle = relative_wind(numpy_ops, env[:, ENV_IDX["wind_speed"]], env[:, ENV_IDX["wind_from"]],
                                  state[:, IDX["psi"]], state[:, IDX["u"]], state[:, IDX["v"]])
     np.testing.assert_allclose(compiled[:, envs.kernel.OUT_IDX["apparent_wind_speed"]], speed, rtol=1e-12)

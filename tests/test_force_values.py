@@ -449,8 +449,15 @@ def test_overload_signals_by_hand(trawler):
     q_rated = trawler.engine.rated_torque
     f = {"prop_torque": np.array([0.5, 1.0, 1.25]) * q_rated}
     like = np.full(3, 7.0)  # any array of the batch's shape: only its shape counts
-    np.testing.assert_allclose(overload.torque_ratio(trawler, f, like), [0.5, 1.0, 1.25], rtol=1e-12)
+    np.testing.assert_allclose(overload.propeller_torque_ratio(trawler, f, like), [0.5, 1.0, 1.25], rtol=1e-12)
+    np.testing.assert_allclose(overload.engine_load_ratio(trawler, f, like), [0.5, 1.0, 1.25], rtol=1e-12)  # no PTO load
     np.testing.assert_allclose(overload.overload_margin(trawler, f, like), [-0.5, 0.0, 0.25], rtol=1e-12, atol=1e-15)
+    # a PTO torque of 0.1 Q_rated adds to the engine's load and margin, not to the propeller's ratio
+    with_pto = dict(f, pto_torque=np.full(3, 0.1 * q_rated))
+    np.testing.assert_allclose(overload.engine_load_ratio(trawler, with_pto, like), [0.6, 1.1, 1.35], rtol=1e-12)
+    np.testing.assert_allclose(overload.overload_margin(trawler, with_pto, like), [-0.4, 0.1, 0.35], rtol=1e-12)
+    np.testing.assert_allclose(overload.propeller_torque_ratio(trawler, with_pto, like), [0.5, 1.0, 1.25], rtol=1e-12)
+    np.testing.assert_allclose(overload.overload_excess_rate(xp, np.array([0.9, 1.0, 1.35])), [0.0, 0.0, 0.35], atol=1e-15)
     np.testing.assert_array_equal(overload.overload_indicator(xp, np.array([0.99, 1.0, 1.01])), [0.0, 0.0, 1.0])
     t_max = trawler.thruster.max_thrust
     np.testing.assert_allclose(overload.power_ratio(xp, trawler, np.array([-1e3, 0.5 * t_max, t_max])),
@@ -579,8 +586,14 @@ def test_overload_signals_of_a_batch(trawler):
     want = RHO * s[:, IDX["n"]] ** 2 * 4.5**5 * kq0 / trawler.engine.rated_torque
     np.testing.assert_allclose(out["shaft_torque_ratio"], want, rtol=1e-9)
     np.testing.assert_allclose(out["thruster_power_ratio"], [0.0, 0.125, 1.0], rtol=1e-12)
-    np.testing.assert_array_equal(out["shaft_over_rated"], want > 1.0)
-    assert list(out["shaft_over_rated"]) == [False, False, True]
+    # over rated is the engine's load: the PTO adds P / (0.89 2 pi n), P = 1200 kW (T / T_max)^1.5 (at most its rating,
+    # 1500 kW at 100 rpm): at 88 rpm the quarter thrust's 150 kW takes the bollard 0.963 over rated
+    p = 1200e3 * np.array([0.0, 0.125, 1.0])
+    pto = np.minimum(p / (0.89 * 2 * math.pi * s[:, IDX["n"]]), 1500e3 / (2 * math.pi * 100 / 60))
+    load = want + pto / trawler.engine.rated_torque
+    np.testing.assert_allclose(out["engine_load_ratio"], load, rtol=1e-9)
+    np.testing.assert_array_equal(out["shaft_over_rated"], load > 1.0)
+    assert list(out["shaft_over_rated"]) == [False, True, True]
     # physics.md section 4 at zero speed: about 368 kNm at 88 rpm and 475 kNm (124 %) at 100 rpm
     np.testing.assert_allclose(want[1:] * trawler.engine.rated_torque, [368e3, 475e3], rtol=0.01)
 

@@ -65,9 +65,15 @@ def test_dynamics_and_signals_equal_the_model(trawler_bundle):
         assert xdot[IDX[name]] == pytest.approx(float(np.ravel(d[name])[0]), rel=1e-9, abs=1e-12)
     sig = dict(zip(SIGNALS, (float(v) for v in trawler_bundle.signals(x[0], env[0]))))
     ratio = float(overload.shaft_torque_ratio(model, x, env)[0])
+    load = float(overload.engine_load(model, x, env)[0])
     assert sig["shaft_torque_ratio"] == pytest.approx(ratio, rel=1e-12)
-    # the margin is the ratio less one, by definition; the torque in N m over the rating gives the ratio
-    assert sig["overload_margin"] == pytest.approx(ratio - 1.0, abs=1e-12)
+    assert sig["engine_load_ratio"] == pytest.approx(load, rel=1e-12)
+    # the thruster's 60 kN: its PTO loads the engine by P / (0.89 2 pi n) beside the propeller
+    p = model.thruster.rated_power * (60e3 / model.thruster.max_thrust) ** 1.5
+    n = float(x[0, IDX["n"]])
+    assert load - ratio == pytest.approx(p / (0.89 * 2 * math.pi * n) / model.engine.rated_torque, rel=1e-9)
+    # the margin is the load less one, by definition; the torque in N m over the rating gives the ratio
+    assert sig["overload_margin"] == pytest.approx(load - 1.0, abs=1e-12)
     assert sig["prop_torque_Nm"] / model.engine.rated_torque == pytest.approx(ratio, rel=1e-12)
     assert sig["thruster_power_ratio"] == pytest.approx((60e3 / model.thruster.max_thrust) ** 1.5, rel=1e-9)
 

@@ -16,7 +16,7 @@ import pytest
 from ship import units
 from ship.layout import ENV_IDX, ENVIRONMENT, IDX, STATE
 from ship.model import load_model
-from ship.overload import torque_ratio
+from ship.overload import engine_load_ratio
 from ship.scenario import load_scenario, resolve_weather
 from ship.selfprop import balancing_rps
 from ship.simulator import Simulator
@@ -45,7 +45,7 @@ def _accelerations(model, state, env):
     s = {n: state[:, i] for i, n in enumerate(STATE)}
     d = model.derivatives(numpy_ops, s, {n: env[:, i] for i, n in enumerate(ENVIRONMENT)})
     f = model.forces(numpy_ops, s, {n: env[:, i] for i, n in enumerate(ENVIRONMENT)})
-    return d, torque_ratio(model, f, s["u"])
+    return d, engine_load_ratio(model, f, s["u"])
 
 
 def test_ground_velocity_runs_along_the_course_at_the_speed_through_the_water():

@@ -5,3 +5,4 @@ description: Paper 004 Fig 12-13, BF 9 beam wind
 weather: {scenarios: [paper_bf9_wind_beam], random_directions: false}
 initial: {cross_track_m: 0, heading_deg: 0, settled: false}  # the paper's runs: weather switched on at t = 0
 time_limit_s: 180  # the paper's runs last 180 s (scenario duration_s): a fixed-duration run, success = on the line and on schedule at 180 s
+task: {reference: ship, speed: log}  # the paper scores the ship with its surge log, and its constant pull moves no gear

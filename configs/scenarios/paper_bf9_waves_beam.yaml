@@ -8,3 +8,4 @@ waves: {enabled: true, from_deg: 90}
 trawl: {model: constant_pull}
 heading_deg: 0
 duration_s: 180
+thruster_supply: outside  # paper 004 gives the thruster's rating, not its supply

@@ -8,3 +8,4 @@ wind: {enabled: true, from_deg: 90, model: blendermann, gusts: false}
 trawl: {model: constant_pull}
 heading_deg: 0
 duration_s: 180
+thruster_supply: outside  # paper 004 gives the thruster's rating, not its supply

@@ -10,3 +10,4 @@ current: {enabled: true, from_deg: 90, treatment: load}
 trawl: {model: constant_pull}
 heading_deg: 0
 duration_s: 180
+thruster_supply: outside  # paper 004 gives the thruster's rating, not its supply

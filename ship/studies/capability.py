@@ -185,8 +185,9 @@ def _scenario_for(vessel, bf: int, loads: list[str], direction_deg: float, headi
             "waves": {"enabled": "waves" in loads, "from_deg": direction_deg},
             "current": {"enabled": "current" in loads, "from_deg": direction_deg,
                         "treatment": "load" if paper else "relative_velocity"}}
-    if paper:
+    if paper:  # paper 004's treatment: its constant pull, and the thruster's power from outside the model
         data["trawl"] = {"model": "constant_pull"}
+        data["thruster_supply"] = "outside"
     return parse_scenario(data, "capability arguments")
 
 

@@ -100,7 +100,7 @@ def diagnostics(model: ShipModel, hist: dict, env: np.ndarray) -> dict:
     ones = np.ones_like(hist["t"])
     f = model.forces(numpy_ops, s, {name: env[i] * ones for i, name in enumerate(ENVIRONMENT)})
     torque = f["prop_torque"]
-    over_rated = overload.torque_ratio(model, f, ones) if model.engine is not None else np.nan * ones
+    over_rated = overload.engine_load_ratio(model, f, ones) if model.engine is not None else np.nan * ones
     shafts = {f"shaft_torque_{i + 1}": np.broadcast_to(q, torque.shape) for i, q in enumerate(f["shaft_torques"])}
     return {
         **shafts,
