@@ -1,13 +1,17 @@
 """Benchmark plots (PNG, matplotlib Agg) from the runs and the summary of agents.results.
 
-    trajectories.png       per case (rows: scenario, columns: direction): cross-track against along-track position
-                           of every controller (one colour each; every seed)
-    cross_track_time.png   per case: cross-track error against time
-    torque_time.png        per case: shaft torque ratio Q / Q_rated against time (rated torque dashed)
-    metrics_by_bf.png      per metric of the table: the mean by Beaufort number, one bar per controller, with the
+    trajectories.png       per case (rows: scenario, columns: direction): the trawl gear's cross-track against its
+                           along-track position (solid) and the ship's against its own (dashed) of every controller
+                           (one colour each; every seed): the net trails the ship by about a warp length
+    cross_track_time.png   per case: the gear's (solid) and the ship's (dashed) cross-track error against time
+    torque_time.png        per case: the engine load ratio L = (Q_prop + Q_PTO) / Q_rated (solid; the overload
+                           signal's) and the propeller's Q_prop / Q_rated (dashed) against time (the rating: dotted)
+    metrics_by_bf.png      per metric of the table (agents.results.TABLE_METRICS: the task's cross-track, the
+                           trawl-speed error, ...): the mean by Beaufort number, one bar per controller, with the
                            95 % stratified bootstrap interval
-    tradeoff.png           RMS cross-track error against time over rated torque, one point per controller and BF
-                           (the price of respecting the shaft), with both intervals as error bars
+    tradeoff.png           the task's RMS cross-track error (the gear's by default) against the time over the
+                           engine's rating, one point per controller and BF (the price of respecting the engine),
+                           with both intervals as error bars
 
 A composite suite (agents.suite: one part per condition) gets the same files, keyed by condition: the case grids
 have a row per condition x scenario (x axes shared within a row only: the haul turn's track is 4.3 km, the straight
@@ -29,6 +33,7 @@ from .results import TABLE_METRICS
 from .runner import ControllerRun, EpisodeResult
 
 Series = Callable[[EpisodeResult], tuple[np.ndarray, np.ndarray]]
+SOLID, DASHED = {"ls": "-", "lw": 0.9, "alpha": 0.85}, {"ls": "--", "lw": 0.6, "alpha": 0.6}  # the traces' styles
 
 
 def _pyplot():
@@ -46,9 +51,11 @@ def _row_key(r: EpisodeResult) -> str:
     return e.scenario if e.condition is None else f"{e.condition}/{e.scenario}"
 
 
-def _case_grid(runs: Sequence[ControllerRun], series: Series, xlabel: str, ylabel: str, path: Path,
-               reference: float | None = None) -> None:
-    """One subplot per case (scenario rows, direction columns), one colour per controller, every seed."""
+def _case_grid(runs: Sequence[ControllerRun], series: Sequence[tuple[Series, dict]], xlabel: str, ylabel: str,
+               path: Path, reference: float | None = None, note: str | None = None) -> None:
+    """One subplot per case (scenario rows, direction columns), one colour per controller, every seed; each of
+    ``series`` a trace (x, y) of every episode in its line style (matplotlib keywords); ``note`` (the styles'
+    meaning) in the first subplot's title."""
     plt = _pyplot()
     episodes = runs[0].episodes
     scenarios = list(dict.fromkeys(_row_key(r) for r in episodes))
@@ -60,15 +67,16 @@ def _case_grid(runs: Sequence[ControllerRun], series: Series, xlabel: str, ylabe
     for k, run in enumerate(runs):
         for j, r in enumerate(run.episodes):
             ax = axes[scenarios.index(_row_key(r)), directions.index(r.episode.direction)]
-            x, y = series(r)
             first = all(q.episode.case != r.episode.case for q in run.episodes[:j])
-            ax.plot(x, y, color=colours[k % len(colours)], lw=0.9, alpha=0.85, label=run.name if first else None)
+            for m, (trace, style) in enumerate(series):
+                x, y = trace(r)
+                ax.plot(x, y, color=colours[k % len(colours)], **style, label=run.name if first and m == 0 else None)
     for i, scenario in enumerate(scenarios):
         for j, direction in enumerate(directions):
             ax = axes[i, j]
             if reference is not None:
-                ax.axhline(reference, color="k", ls="--", lw=0.7)
-            ax.set_title(f"{scenario} / {direction}", fontsize=9)
+                ax.axhline(reference, color="k", ls=":", lw=0.8)
+            ax.set_title(f"{scenario} / {direction}" + (f"\n{note}" if note and i == j == 0 else ""), fontsize=9)
             ax.grid(alpha=0.3)
             if i == len(scenarios) - 1 or composite:
                 ax.set_xlabel(xlabel)
@@ -162,13 +170,13 @@ def tradeoff(summary: Sequence[dict], path: Path, x: str = "time_over_rated_s", 
         fig, axes = plt.subplots(1, len(bfs), figsize=(7.5 * len(bfs), 5.0), squeeze=False)
         for ax, bf in zip(axes[0], bfs):
             _tradeoff_panel(ax, [r for r in summary if r["beaufort"] == bf], controllers, "condition", markers, x, y)
-            ax.set_title(f"BF {bf}: accuracy against shaft overload, one point per controller and condition", fontsize=9)
+            ax.set_title(f"BF {bf}: accuracy against engine overload, one point per controller and condition", fontsize=9)
     else:
         markers = dict(zip(bfs, MARKERS[:8]))
         fig, ax = plt.subplots(figsize=(7.5, 5.0))
         axes = np.array([[ax]])
         _tradeoff_panel(ax, summary, controllers, "beaufort", markers, x, y)
-        ax.set_title("accuracy against shaft overload, one point per controller and BF", fontsize=9)
+        ax.set_title("accuracy against engine overload, one point per controller and BF", fontsize=9)
     for ax in axes[0]:
         ax.set_xlabel(METRIC_LABELS.get(x, x) + " (symlog)")
         ax.set_ylabel(METRIC_LABELS.get(y, y))
@@ -212,12 +220,17 @@ def write_all(out: Path, runs: Sequence[ControllerRun], summary: Sequence[dict])
     """Every plot of the module docstring into ``out``; returns the paths."""
     paths = [out / "trajectories.png", out / "cross_track_time.png", out / "torque_time.png", out / "metrics_by_bf.png",
              out / "tradeoff.png"]
-    _case_grid(runs, lambda r: (r.along_m, r.trajectory.cross_track_m), "along track (m)", "cross track (m)", paths[0],
-               reference=0.0)
-    _case_grid(runs, lambda r: (r.trajectory.time_s, r.trajectory.cross_track_m), "time (s)", "cross track (m)", paths[1],
-               reference=0.0)
-    _case_grid(runs, lambda r: (r.trajectory.time_s, r.trajectory.shaft_torque_ratio), "time (s)", "Q / Q_rated", paths[2],
-               reference=1.0)
+    gear_ship = "solid: gear, dashed: ship"
+    _case_grid(runs, [(lambda r: (r.trajectory.gear_along_m, r.trajectory.gear_cross_track_m), SOLID),
+                      (lambda r: (r.along_m, r.trajectory.ship_cross_track_m), DASHED)],
+               "along track (m)", "cross track (m)", paths[0], reference=0.0, note=gear_ship)
+    _case_grid(runs, [(lambda r: (r.trajectory.time_s, r.trajectory.gear_cross_track_m), SOLID),
+                      (lambda r: (r.trajectory.time_s, r.trajectory.ship_cross_track_m), DASHED)],
+               "time (s)", "cross track (m)", paths[1], reference=0.0, note=gear_ship)
+    _case_grid(runs, [(lambda r: (r.trajectory.time_s, r.trajectory.engine_load_ratio), SOLID),
+                      (lambda r: (r.trajectory.time_s, r.trajectory.shaft_torque_ratio), DASHED)],
+               "time (s)", "load / rating", paths[2], reference=1.0,
+               note="solid: engine load L, dashed: propeller Q/Q_rated")
     metric_bars(summary, paths[3])
     tradeoff(summary, paths[4])
     if "reference" in summary[0]:

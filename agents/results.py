@@ -23,8 +23,11 @@ direction, seed and every metric; a composite adds the condition), summary.csv /
 controller x BF, or controller x condition x BF: n, and for every metric mean, ci_low, ci_high), controllers.json (per controller: act errors and their first messages,
 diagnostics such as failed solves, wall time, the decision times above (batched: over the whole suite) and the
 probe's error if one ended it; and the controllers left out with the reason), run.json (suite, resolved env config, command, machine),
-table.md (the printed table) and trajectories.npz (every episode's time series, keyed
-``<controller>/<episode index>/<field>``).
+table.md (the printed table: TABLE_METRICS, the task's (gear's) and the ship's RMS cross-track, the trawl-speed error,
+success, the engine's overload as time, integral, peak and p99 load, thruster energy, return, settled start; the
+steady and max cross-track, the log-speed error and the propeller's peak torque are in the CSV/JSON files) and
+trajectories.npz (every episode's time series, keyed ``<controller>/<episode index>/<field>``: the Trajectory's
+series, agents.metrics.SERIES, and the ship's north_m, east_m, along_m).
 """
 from __future__ import annotations
 
@@ -39,7 +42,7 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
-from .metrics import METRIC_LABELS, METRIC_NAMES
+from .metrics import METRIC_LABELS, METRIC_NAMES, SERIES
 from .runner import ControllerRun
 from .stats import stratified_bootstrap
 from .suite import Suite
@@ -50,8 +53,11 @@ TIMING_METRICS = ("decision_ms_median", "decision_ms_p99")  # per-episode wall-c
 SUMMARY_METRICS = tuple(m for m in METRIC_NAMES if m not in TIMING_METRICS)
 TIMING_COLUMNS = ("decision_ms_one_ship_median", "decision_ms_one_ship_p99", "decision_one_ship_calls",
                   "decision_ms_batched_per_ship_median", "decision_ms_batched_per_ship_p99")
-TABLE_METRICS = ("rms_cross_track_m", "rms_cross_track_steady_m", "max_cross_track_m", "rms_speed_error_m_s", "success", "time_over_rated_s",
-                 "peak_torque_ratio", "thruster_energy_MJ", "return", "settled_start")
+TABLE_DIGITS = {  # the printed table's metrics (in order) and their decimals; every metric is in the CSV/JSON files
+    "rms_cross_track_m": 1, "rms_ship_cross_track_m": 1, "rms_speed_error_m_s": 2, "success": 2, "time_over_rated_s": 1,
+    "overload_integral_s": 3, "peak_engine_load_ratio": 3, "p99_engine_load_ratio": 3, "thruster_energy_MJ": 1,
+    "return": 0, "settled_start": 2}
+TABLE_METRICS = tuple(TABLE_DIGITS)
 
 
 def bf_label(beaufort: Optional[int]) -> str:
@@ -163,15 +169,13 @@ def markdown_table(summary: Sequence[dict], reports: dict[str, dict]) -> str:
     """The comparison table: one row per controller x BF (a composite suite: x condition), means with 95 %
     stratified bootstrap intervals; with a reference condition, each other row's cells are ``ref -> value [CI]``
     with a caption line above saying so."""
-    digits = {"rms_cross_track_m": 1, "rms_cross_track_steady_m": 1, "max_cross_track_m": 1, "rms_speed_error_m_s": 2, "success": 2,
-              "time_over_rated_s": 1, "peak_torque_ratio": 3, "thruster_energy_MJ": 1, "return": 0, "settled_start": 2}
     composite = any("condition" in row for row in summary)
     head = (["controller"] + (["condition"] if composite else []) + ["BF", "n"] + [METRIC_LABELS[m] for m in TABLE_METRICS]
             + ["decision ms, one ship a call (median / p99)", "decision ms per ship in a batch (median / p99)", "act errors"])
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for row in summary:
         cells = [row["controller"]] + ([row["condition"]] if composite else []) + [row["beaufort"], str(row["episodes"])]
-        cells += [_cell(row, m, digits[m]) for m in TABLE_METRICS]
+        cells += [_cell(row, m, TABLE_DIGITS[m]) for m in TABLE_METRICS]
         for key in ("decision_ms_one_ship", "decision_ms_batched_per_ship"):
             cells.append(f"{_fmt(row[f'{key}_median'], 3)} / {_fmt(row[f'{key}_p99'], 3)}")
         cells.append(str(reports[row["controller"]]["act_errors"]))
@@ -248,8 +252,7 @@ def write(out: Path, suite: Suite, runs: Sequence[ControllerRun], skipped: dict[
     for run in runs:
         for r in run.episodes:
             key = f"{run.name}/{r.episode.index}"
-            for name in ("time_s", "cross_track_m", "speed_through_water_m_s", "shaft_torque_ratio", "thruster_power_ratio",
-                         "rudder_rad", "reward", "cost", "decision_s"):
+            for name in SERIES:
                 series[f"{key}/{name}"] = getattr(r.trajectory, name)
             series[f"{key}/north_m"], series[f"{key}/east_m"], series[f"{key}/along_m"] = r.north_m, r.east_m, r.along_m
     np.savez_compressed(out / "trajectories.npz", **series)

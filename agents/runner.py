@@ -38,7 +38,7 @@ from envs.vector import TrackKeepingVectorEnv
 from ship.model import IDX
 
 from .base import ControllerContext, instrument_info, reset_instruments
-from .metrics import Trajectory, episode_metrics
+from .metrics import SERIES, Trajectory, episode_metrics
 from .registry import LoadedSpec, load_spec, make
 from .suite import Episode, Suite
 
@@ -91,8 +91,10 @@ def _checked(actions: Any, n: int, dim: int) -> np.ndarray:
 class _Recorder:
     """Per-step arrays of a batch, kept for the ships whose episode is still running."""
 
-    FIELDS = ("time_s", "cross_track_m", "speed_through_water_m_s", "shaft_torque_ratio", "thruster_power_ratio",
-              "rudder_rad", "reward", "cost", "decision_s", "north_m", "east_m", "along_m")
+    FIELDS = SERIES + ("north_m", "east_m", "along_m")  # the Trajectory's series and the ship's position
+    FROM_STEP_INFO = ("time_s", "cross_track_m", "gear_cross_track_m", "ship_cross_track_m", "speed_through_water_m_s",
+                      "trawl_speed_m_s", "shaft_torque_ratio", "engine_load_ratio", "overload_integral_s",
+                      "thruster_power_ratio", "thruster_power_kw", "cost")  # the FIELDS the step info gives as they are
 
     def __init__(self, n: int) -> None:
         self.rows: dict[str, list[np.ndarray]] = {f: [] for f in self.FIELDS}
@@ -127,6 +129,7 @@ def _run_batch(loaded: LoadedSpec, suite: Suite, batch: Sequence[Episode], run: 
     exited = np.zeros(n, dtype=bool)
     clipped = np.zeros(n, dtype=np.int64)
     rec = _Recorder(n)
+    gear_segment = np.zeros(n, dtype=np.intp)  # the track segment the gear is on (it passes waypoints after the ship)
     limit = core.max_episode_steps + 2
     for _ in range(limit):
         t0 = time.perf_counter()
@@ -145,12 +148,13 @@ def _run_batch(loaded: LoadedSpec, suite: Suite, batch: Sequence[Episode], run: 
         obs, reward, terminated, truncated, step_info = venv.step(actions)
         state = core.state
         frame = ctx.track.frame(core.segment, state[:, IDX["x"]], state[:, IDX["y"]])
+        gear_n, gear_e = state[:, IDX["gear_x"]], state[:, IDX["gear_y"]]
+        gear_segment = ctx.track.advance(gear_segment, gear_n, gear_e)
         rec.add(alive, {
-            "time_s": step_info["time_s"], "cross_track_m": step_info["cross_track_m"],
-            "speed_through_water_m_s": step_info["speed_through_water_m_s"],
-            "shaft_torque_ratio": step_info["shaft_torque_ratio"], "thruster_power_ratio": step_info["thruster_power_ratio"],
-            "rudder_rad": state[:, IDX["delta"]], "reward": reward, "cost": step_info["cost"], "decision_s": decision,
-            "north_m": state[:, IDX["x"]], "east_m": state[:, IDX["y"]], "along_m": frame["along"]})
+            **{key: step_info[key] for key in rec.FROM_STEP_INFO}, "reward": reward, "decision_s": decision,
+            "rudder_rad": state[:, IDX["delta"]], "north_m": state[:, IDX["x"]], "east_m": state[:, IDX["y"]],
+            "along_m": frame["along"], "gear_north_m": gear_n, "gear_east_m": gear_e,
+            "gear_along_m": ctx.track.frame(gear_segment, gear_n, gear_e)["along"]})
         ended = alive & (terminated | truncated)
         if ended.any():
             success[ended] = np.asarray(step_info["is_success"])[ended]
@@ -169,12 +173,8 @@ def _run_batch(loaded: LoadedSpec, suite: Suite, batch: Sequence[Episode], run: 
     rated = model.thruster.rated_power if model.thruster is not None else 0.0
     for i, episode in enumerate(batch):
         r = rec.ship(i)
-        tr = Trajectory(time_s=r["time_s"], cross_track_m=r["cross_track_m"],
-                        speed_through_water_m_s=r["speed_through_water_m_s"], shaft_torque_ratio=r["shaft_torque_ratio"],
-                        thruster_power_ratio=r["thruster_power_ratio"], rudder_rad=r["rudder_rad"], reward=r["reward"],
-                        cost=r["cost"], decision_s=r["decision_s"], rudder0_rad=float(rudder0[i]), success=bool(success[i]),
-                        corridor_exit=bool(exited[i]), clipped_actions=int(clipped[i]),
-                        settled_start=bool(settled[i]))
+        tr = Trajectory(**{f: r[f] for f in SERIES}, rudder0_rad=float(rudder0[i]), success=bool(success[i]),
+                        corridor_exit=bool(exited[i]), clipped_actions=int(clipped[i]), settled_start=bool(settled[i]))
         metrics = episode_metrics(tr, ctx.speed, suite.config.settle_s, ctx.dt, rated, suite.config.steady_s)
         run.episodes.append(EpisodeResult(episode, metrics, tr, r["north_m"], r["east_m"], r["along_m"]))
         run.decision_s.append(r["decision_s"])

@@ -13,7 +13,7 @@ import pytest
 from agents import registry
 from agents.base import Controller
 from agents.benchmark import main as evaluate_main
-from agents.metrics import METRIC_NAMES, Trajectory, episode_metrics
+from agents.metrics import METRIC_NAMES, SERIES, Trajectory, episode_metrics
 from agents.results import TIMING_COLUMNS, controller_report, markdown_table, summarise, write
 from agents.runner import ONE_SHIP_CALLS, probe_one_ship, run_benchmark, run_controller
 from agents.stats import stratified_bootstrap
@@ -47,13 +47,15 @@ def test_metrics_against_hand_calculation():
     assert m["max_cross_track_m"] == pytest.approx(5.0)
     # steady window t >= 4 s: e = -4, 0, 5 -> mean square 41 / 3
     assert m["rms_cross_track_steady_m"] == pytest.approx(math.sqrt(41.0 / 3.0))
-    # speed errors in the window 0.1, -0.2, 0.2, 0.1 -> mean square 0.10 / 4 = 0.025
-    assert m["rms_speed_error_m_s"] == pytest.approx(math.sqrt(0.025))
+    # surge-log speed errors in the window 0.1, -0.2, 0.2, 0.1 -> mean square 0.10 / 4 = 0.025 (the trawl speed,
+    # the gear's, is not recorded here: its metric is NaN; tests/test_metrics_values.py has it)
+    assert m["rms_log_speed_error_m_s"] == pytest.approx(math.sqrt(0.025))
+    assert math.isnan(m["rms_speed_error_m_s"])
     # cost 0 + 0 + 0.5 + 1 + 0.25 + 0 = 1.75 s over rated, of a 6 s episode
     assert m["time_over_rated_s"] == pytest.approx(1.75) and m["cost"] == pytest.approx(1.75)
     assert m["over_rated_fraction"] == pytest.approx(1.75 / 6.0)
     assert m["peak_torque_ratio"] == pytest.approx(1.1)
-    # P/P_rated summed 3.0 x 1.2 MW x 1 s = 3.6 MJ
+    # no thruster power recorded: P/P_rated summed 3.0 x 1.2 MW x 1 s = 3.6 MJ
     assert m["thruster_energy_MJ"] == pytest.approx(3.6)
     # rudder 0 -> 5 -> 10 -> 10 -> 0 -> -5 -> -5 deg: 5 + 5 + 0 + 10 + 5 + 0 = 25 deg
     assert m["rudder_travel_deg"] == pytest.approx(25.0)
@@ -149,6 +151,26 @@ def test_runner_covers_every_episode(smoke_runs):
             assert r.trajectory.time_s[-1] == 90.0 or r.metrics["corridor_exit"] == 1.0
             assert np.all(np.diff(r.trajectory.time_s) == 1.0) and r.trajectory.time_s[0] == 1.0
             assert np.all(np.isfinite(list(r.metrics.values())))
+
+
+def test_runner_records_the_gear_the_ship_and_the_engine_load(smoke_runs):
+    """The issue-17 series from the step info and the state (agents.runner): one sample a step each, the task's
+    cross-track the gear's (the default reference), the gear trailing the ship along the track, the engine load at
+    least the propeller's share, the overload integral non-decreasing with the episode's value its last sample."""
+    suite, runs = smoke_runs
+    dt = 1.0
+    for run in runs:
+        for r in run.episodes:
+            tr, m = r.trajectory, r.metrics
+            assert all(getattr(tr, name).shape == tr.time_s.shape for name in SERIES)
+            np.testing.assert_array_equal(tr.cross_track_m, tr.gear_cross_track_m)
+            assert np.all(tr.gear_along_m < r.along_m - 100.0)  # the net is about a warp length astern
+            assert np.all(tr.engine_load_ratio >= tr.shaft_torque_ratio - 1e-9)
+            assert np.all(np.diff(tr.overload_integral_s) >= 0.0) and tr.overload_integral_s[0] >= 0.0
+            assert m["overload_integral_s"] == tr.overload_integral_s[-1]
+            assert m["peak_engine_load_ratio"] == np.max(tr.engine_load_ratio)
+            assert m["thruster_energy_MJ"] == pytest.approx(np.sum(tr.thruster_power_kw) * dt / 1e3)
+            assert np.all(tr.trawl_speed_m_s > 0.0) and np.all(tr.thruster_power_kw >= 0.0)
 
 
 # wall-clock figures: per episode (metrics) and per summary row / controller report (agents.results); every other
@@ -290,7 +312,8 @@ def test_results_files(smoke_runs, tmp_path):
     assert controllers["skipped"] == {"mpc": "not importable"} and controllers["controllers"]["zero"]["act_errors"] == 0
     assert "| autopilot | 8 |" in result["table"]
     series = np.load(tmp_path / "trajectories.npz")
-    assert series["zero/0/cross_track_m"].shape == series["zero/0/time_s"].shape
+    for name in SERIES + ("north_m", "east_m", "along_m"):
+        assert series[f"zero/0/{name}"].shape == series["zero/0/time_s"].shape, name
 
 
 class Flaky(Controller):
