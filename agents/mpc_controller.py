@@ -3,7 +3,9 @@
 params (configs/agents/mpc*.yaml): ``config`` (an MPC config name in configs/mpc/ or a YAML path) and optional
 ``overrides`` (top-level MPC config keys merged over it). Each ship gets its own ``mpc.controller.ShipMpc``
 (observer, plan, counters); the compiled prediction is shared. The observation is read by name through the
-context's decode, the torque meter from the instrument info; the commands go out as env actions (rudder,
+context's decode (the gear's position from the trawl positioning columns ``gear_aft``, ``gear_starboard``), the torque
+meter from the instrument info; the env's ``task`` says whose track the cost keeps (the gear's or the ship's) and
+which speed it pays (the trawl speed or the surge log), mpc.shooting; the commands go out as env actions (rudder,
 rpm, thruster force vector), so the env's actuator limits and clip counting apply as to every controller.
 ``last_decision_s`` holds each ship's sample time (observer included); ``diagnostics()`` sums the ships'
 counters (solves, failures, timeouts, fallbacks, errors, cold starts).
@@ -44,6 +46,8 @@ def measurements(decoded: Mapping[str, np.ndarray], info: Mapping[str, np.ndarra
          "r": float(decoded["yaw_rate"][i]), "u_water": float(decoded["speed_through_water"][i]), "n": float(decoded["rpm"][i]),
          "shaft_torque_ratio": float(torque[i]) if torque is not None else float(decoded["shaft_torque"][i]),
          "delta": float(decoded["rudder"][i]), "azimuth": az, "thrust": float(decoded["thruster_thrust"][i])}
+    if "gear_aft" in decoded:  # trawl positioning: the gear from the towing point, body axes
+        y.update(gear_aft=float(decoded["gear_aft"][i]), gear_starboard=float(decoded["gear_starboard"][i]))
     wind = (float(decoded["apparent_wind_speed"][i]),
             math.atan2(float(decoded["apparent_wind_sin"][i]), float(decoded["apparent_wind_cos"][i])))
     return y, wind
@@ -61,8 +65,10 @@ class MPCController(Controller):
         self.params = parse_mapping(MPCParams, dict(params or {}), source, "mpc controller params")
         self.config = load_mpc_config(self.params.config, **self.params.overrides)
         sc = context.scales
+        task = context.env_config.task  # whose track is kept, which speed is paid (the env's, issue 17)
         self.limits = TaskLimits(speed=context.speed, corridor=context.corridor, dt=context.dt,
-                                 rpm_low=sc["n_mid"] - sc["n_half"], rpm_high=sc["n_mid"] + sc["n_half"])
+                                 rpm_low=sc["n_mid"] - sc["n_half"], rpm_high=sc["n_mid"] + sc["n_half"],
+                                 gear=task.reference == "gear", trawl_speed=task.speed == "trawl")
         # the prediction model is the configured vessel (the default trawler) with the env's load-model options,
         # whatever variant the plant is
         prediction_model = load_model(self.config.prediction.vessel, context.model.options)

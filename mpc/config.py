@@ -28,8 +28,9 @@ class Weights(Frozen):
     """Cost weights (>= 0). Each term is a squared residual divided by its scale, integrated over the horizon
     (per second), so the weights do not depend on the shooting intervals.
 
-    cross_track: (e / scales.cross_track_m)^2; speed: ((u_w - V_trawl) / scales.speed_ms)^2, u_w the surge
-    speed through the water; yaw_rate: (r / scales.yaw_rate_deg_s)^2; rudder, thrust: actuator use
+    cross_track: (e / scales.cross_track_m)^2, e the task point's (the gear's lead with the env's task.reference
+    gear, mpc.shooting; the ship's cross-track with ship); speed: ((V - V_trawl) / scales.speed_ms)^2, V the trawl
+    speed (the gear's speed through the water; the surge log u_w with the env's task.speed log); yaw_rate: (r / scales.yaw_rate_deg_s)^2; rudder, thrust: actuator use
     (delta / delta_max)^2, (T / T_max)^2; rpm: ((n_ref - n_trawl) / half the rpm range)^2; the rates,
     each over its plant limit: rudder_rate, rpm_rate, azimuth_rate, thrust_rate ((T_cmd - T) / T_max);
     heading: (psi - crab)^2 / scales.heading_deg^2 towards the observer's steady crab angle; thruster_side:
@@ -53,6 +54,14 @@ class Weights(Frozen):
     terminal: NonNegative = 10.0
 
 
+class GearSpec(Frozen):
+    """The gear's track (the env's ``task.reference: gear``; mpc.shooting): the cross-track residual is the gear's lead
+    e_g + tau / (1 + gain) de_g/dt, tau = d / V_trawl (d the towing point-gear distance the observer estimates), so a
+    gear error decays as exp(-(1 + gain) t / tau); gain 0 only steers the gear's destination onto the line."""
+
+    gain: NonNegative = 1.0
+
+
 class Scales(Frozen):
     cross_track_m: Positive = 10.0
     speed_ms: Positive = 0.25
@@ -64,8 +73,8 @@ class Constraints(Frozen):
     """Soft constraints, each g <= s, s >= 0 with the exact (L1) penalty rho x s in the cost: rho = ``torque_penalty``
     for the shaft torque, ``penalty`` for the others (per unit of g per shooting node).
 
-    torque: constrain the shaft torque ratio Q / Q_rated <= 1 - torque_margin (false: the unconstrained
-    variant); thruster_power_kw: thruster motor power limit; corridor_fraction: |e| <= this fraction of the
+    torque: constrain the engine load ratio L = (Q_prop + Q_PTO) / Q_rated <= 1 - torque_margin (the propeller's
+    torque plus the thruster's shaft generator's, ship.overload; false: the unconstrained variant); thruster_power_kw: thruster motor power limit; corridor_fraction: |e| <= this fraction of the
     environment's corridor half-width; heading_max_deg: |psi - course| bound (keeps the plan away from the
     local minima of running the heading past the beam). The torque's penalty is the larger: exactness needs rho
     above the constraint's multiplier, and when the weather sets the ship far off the line the cross-track cost
@@ -129,6 +138,9 @@ class ObserverSpec(Frozen):
     measured_velocity_ms: Positive = 0.02
     measured_yaw_rate_degs: Positive = 0.01
     measured_torque_ratio: Positive = 0.01
+    gear_ms: Positive = 0.1  # the gear's position random walk (m per sqrt(s)): the taut prediction against a gear with mass
+    measured_gear_m: Positive = 5.0  # trawl positioning: the gear's position from the towing point, each body axis
+    warp_filter_s: Positive = 60.0  # the taut prediction's towing point-gear distance follows the measured one
     wind_filter_s: Positive = 60.0
     waves_from_wind: bool = True
     rk4_step_s: Positive = 0.25
@@ -167,6 +179,7 @@ class MpcConfig(Frozen):
     weights: Weights = Weights()
     scales: Scales = Scales()
     constraints: Constraints = Constraints()
+    gear: GearSpec = GearSpec()
     observer: ObserverSpec = ObserverSpec()
     solver: SolverSpec = SolverSpec()
 

@@ -40,13 +40,16 @@ SIDE_HYSTERESIS_N = 5e3  # N: the weather side flips only when the steady latera
 @dataclass(frozen=True)
 class TaskLimits:
     """What the task fixes: trawling speed (m/s), corridor half-width (m), control interval (s), the rpm the
-    actions can command (rev/s, low and high)."""
+    actions can command (rev/s, low and high); whose track is kept (``gear``: the env's task.reference gear, else the
+    ship's) and which speed is paid (``trawl_speed``: the gear's through the water, else the surge log)."""
 
     speed: float
     corridor: float
     dt: float
     rpm_low: float
     rpm_high: float
+    gear: bool = False
+    trawl_speed: bool = False
 
 
 class MpcBuild:
@@ -140,7 +143,11 @@ class ShipMpc:
         az = x[self.pred.ix["azimuth"]] if self.pred.has_thruster else 0.0
         az_ref += 2 * math.pi * round((az - az_ref) / (2 * math.pi))  # the unwrapped azimuth's nearest turn
         c = self.config.constraints
+        gear = self.limits.gear and self.observer.warp_distance is not None
+        # the gear's lag tau = d / V (mpc.shooting): d the estimated towing point-gear distance
+        lead = (self.observer.warp_distance / self.limits.speed) / (1.0 + self.config.gear.gain) if gear else 0.0
         return {"speed_ref": self.limits.speed, "heading_ref": heading, "azimuth_ref": az_ref, "rpm_ref": self.rpm_ref,
+                "gear_task": float(gear), "gear_lead_s": lead, "trawl_speed_task": float(self.limits.trawl_speed),
                 "scale_rpm": 0.5 * (self.limits.rpm_high - self.limits.rpm_low), "corridor_limit": c.corridor_fraction * self.limits.corridor,
                 "torque_limit": 1.0 - c.torque_margin,
                 "power_limit": c.thruster_power_kw * 1e3 / self.pred.model.thruster.rated_power if self.pred.has_thruster else 1.0}

@@ -16,14 +16,21 @@ prediction (smooth force code) over one control interval with the inputs that re
 controller sent. Measurements, from envs.observations and agents.base's instruments (SI via decode):
 
     x (along-track, dead-reckoned / waypoint distance), y (cross-track, GNSS), psi (gyro), u, v (GNSS velocity
-    in body axes), r (rate of turn), u_w (log: surge through the water), n (shaft rpm), Q / Q_rated (torque
-    meter), delta, azimuth, thrust (actuator feedback)
+    in body axes), r (rate of turn), u_w (log: surge through the water), n (shaft rpm), Q_prop / Q_rated (the
+    propeller shaft's torque meter), delta, azimuth, thrust (actuator feedback), gear_aft, gear_starboard (trawl
+    positioning: the gear from the towing point, body axes)
 
 The wind is not a filter state: the anemometer's apparent wind and the GNSS velocity give the true wind,
 low-passed (``wind_filter_s``) so the prediction uses the mean wind, not the gust of the moment; with
 ``waves_from_wind`` the prediction adds the sea that wind implies (the Beaufort table, from the wind's
-direction), as a bridge judges the sea by eye, and the biases carry the difference. The gear is not measured:
-it follows the taut-warp prediction and is kept at its reset distance from the towing point. Initial prior: a
+direction), as a bridge judges the sea by eye, and the biases carry the difference. The gear is measured as the
+trawl positioning system gives it (physics.md section 10; envs.observations ``gear_aft``, ``gear_starboard``): its
+position from the towing point in body axes, h = R(psi)^T (gear - towing point), with ``measured_gear_m`` noise on
+each axis (ASSUMED 5 m: an acoustic bearing good to about half a degree at 500 m; the env reports it exact). The taut
+prediction keeps the towing point-gear distance it starts with; the filter starts the gear at its measured position
+(without the measurement: where the steady tow would put it) and lets that distance follow the measured one,
+low-passed over ``warp_filter_s`` (the plant's warp stretches and sags with its tension), after each update. A
+measurement dict without the gear's keys updates with the rest. Initial prior: a
 ship that has been trawling straight (no drift through the water), so the current starts at the measured
 difference between the GNSS velocity and the log along the ship, and the ground sway across it.
 Compiled (ship.codegen): the step with its Jacobian, the measurement with its Jacobian and the steady lateral
@@ -45,7 +52,9 @@ from .config import ObserverSpec
 from .prediction import Prediction
 
 DISTURBANCES = ("current_north", "current_east", "bias_u", "bias_r")
-MEASUREMENTS = ("x", "y", "psi", "u", "v", "r", "u_water", "n", "shaft_torque_ratio", "delta", "azimuth", "thrust")
+MEASUREMENTS = ("x", "y", "psi", "u", "v", "r", "u_water", "n", "shaft_torque_ratio", "delta", "azimuth", "thrust",
+                "gear_aft", "gear_starboard")
+GEAR_MEASUREMENTS = ("gear_aft", "gear_starboard")
 ANGLES = ("psi", "azimuth")
 
 
@@ -57,7 +66,9 @@ class ObserverFunctions:
         nx, nd = pred.nx, len(DISTURBANCES)
         self.nz = nx + nd
         self.state_names = pred.state_names + DISTURBANCES
-        self.measurement_names = tuple(n for n in MEASUREMENTS if n in pred.ix or n in ("u_water", "shaft_torque_ratio"))
+        gear = pred.model.trawl is not None and "gear_x" in pred.ix
+        self.measurement_names = tuple(n for n in MEASUREMENTS if n in pred.ix or n in ("u_water", "shaft_torque_ratio")
+                                       or (gear and n in GEAR_MEASUREMENTS))
         z = ca.SX.sym("z", self.nz)
         u = ca.SX.sym("u", pred.nu)
         known = ca.SX.sym("p", pred.np)  # the prediction's parameters; current and biases are replaced by z's
@@ -79,6 +90,11 @@ class ObserverFunctions:
         sig = pred.signal_expressions(x, p)
         values = {n: x[pred.ix[n]] for n in pred.state_names}
         values.update(u_water=sig["u_water_ms"], shaft_torque_ratio=sig["shaft_torque_ratio"])
+        if gear:  # the gear from the towing point in body axes: aft along the centreline, to starboard
+            psi = x[pred.ix["psi"]]
+            tx, ty = pred.model.trawl.tow_point(ca, x[pred.ix["x"]], x[pred.ix["y"]], psi)
+            dx, dy = x[pred.ix["gear_x"]] - tx, x[pred.ix["gear_y"]] - ty
+            values.update(gear_aft=-(dx * ca.cos(psi) + dy * ca.sin(psi)), gear_starboard=-dx * ca.sin(psi) + dy * ca.cos(psi))
         h = ca.vertcat(*[values[n] for n in self.measurement_names])
         process = ca.Function("mpc_ekf_process", [zk, uk, pk], [ca.vertcat(zs, ca.vec(ca.densify(F)))])
         measure = ca.Function("mpc_ekf_measure", [z, u, known], [ca.vertcat(h, ca.vec(ca.densify(ca.jacobian(h, z))))])
@@ -159,6 +175,9 @@ class DisturbanceObserver:
         q[self.iz["current_north"]] = q[self.iz["current_east"]] = spec.current_ms**2 * dt
         q[self.iz["bias_u"]] = spec.bias_u_ms2**2 * dt
         q[self.iz["bias_r"]] = deg(spec.bias_r_degs2) ** 2 * dt
+        for name in ("gear_x", "gear_y"):
+            if name in self.iz:
+                q[self.iz[name]] = spec.gear_ms**2 * dt
         small = {"x": 0.01, "y": 0.01, "psi": 1e-8, "n": 1e-6, "governor": 1e4, "gear_x": 1e-3, "gear_y": 1e-3,
                  "delta": 1e-8, "n_ref": 1e-10, "azimuth": 1e-8, "thrust": 1.0}
         for name in pred.state_names[:nx]:
@@ -167,11 +186,13 @@ class DisturbanceObserver:
         self.Q = np.diag(q)
         r = {"x": 2.0, "y": spec.position_m, "psi": deg(spec.heading_deg), "u": spec.measured_velocity_ms,
              "v": spec.measured_velocity_ms, "r": deg(spec.measured_yaw_rate_degs), "u_water": spec.measured_velocity_ms,
-             "n": 1e-3, "shaft_torque_ratio": spec.measured_torque_ratio, "delta": 1e-4, "azimuth": 1e-3, "thrust": 100.0}
+             "n": 1e-3, "shaft_torque_ratio": spec.measured_torque_ratio, "delta": 1e-4, "azimuth": 1e-3, "thrust": 100.0,
+             "gear_aft": spec.measured_gear_m, "gear_starboard": spec.measured_gear_m}
         self.R = np.diag([r[n] ** 2 for n in functions.measurement_names])
         self.z: np.ndarray | None = None
         self.P: np.ndarray | None = None
         self.warp_distance: float | None = None
+        self.warp_alpha = 1.0 - math.exp(-dt / spec.warp_filter_s)
         self.wind = WindFilter(spec.wind_filter_s, dt)
 
     # ------------------------------------------------------------------ state handling
@@ -219,9 +240,14 @@ class DisturbanceObserver:
             row[0, IDX[name]] = z[self.iz[name]]
         self.warp_distance = None
         if m.trawl is not None and "gear_x" in self.iz:
-            m.trawl.initial_gear(row, env[None, :], IDX, ENV_IDX)
-            z[self.iz["gear_x"]], z[self.iz["gear_y"]] = row[0, IDX["gear_x"]], row[0, IDX["gear_y"]]
             tx, ty = m.trawl.tow_point(np, row[0, IDX["x"]], row[0, IDX["y"]], row[0, IDX["psi"]])
+            if all(math.isfinite(y.get(n, math.nan)) for n in GEAR_MEASUREMENTS):  # trawl positioning
+                c, sn = math.cos(y["psi"]), math.sin(y["psi"])
+                aft, stb = y["gear_aft"], y["gear_starboard"]
+                row[0, IDX["gear_x"]], row[0, IDX["gear_y"]] = tx - aft * c - stb * sn, ty - aft * sn + stb * c
+            else:
+                m.trawl.initial_gear(row, env[None, :], IDX, ENV_IDX)
+            z[self.iz["gear_x"]], z[self.iz["gear_y"]] = row[0, IDX["gear_x"]], row[0, IDX["gear_y"]]
             self.warp_distance = math.hypot(row[0, IDX["gear_x"]] - tx, row[0, IDX["gear_y"]] - ty)
         if "governor" in self.iz and m.engine is not None:
             z[self.iz["governor"]] = m.engine.initial_governor(y["n"], y["shaft_torque_ratio"] * m.engine.rated_torque)
@@ -255,17 +281,25 @@ class DisturbanceObserver:
         """Measurement update with ``y`` (MEASUREMENTS names, SI); angles compared on the circle."""
         h, H = self.f.measure(self.z, p)
         names = self.f.measurement_names
+        rows = [i for i, n in enumerate(names) if n in y]
+        if len(rows) < len(names):  # measured without some instruments (the gear's): update with the rest
+            names, h, H = tuple(names[i] for i in rows), h[rows], H[rows]
+            R = self.R[np.ix_(rows, rows)]
+        else:
+            R = self.R
         innovation = np.array([y[n] for n in names]) - h
         for name in ANGLES:
             if name in names:
                 i = names.index(name)
                 innovation[i] = math.remainder(innovation[i], 2 * math.pi)
-        S = H @ self.P @ H.T + self.R
+        S = H @ self.P @ H.T + R
         K = np.linalg.solve(S, H @ self.P).T
         self.z = self.z + K @ innovation
         IKH = np.eye(self.f.nz) - K @ H
-        self.P = IKH @ self.P @ IKH.T + K @ self.R @ K.T
+        self.P = IKH @ self.P @ IKH.T + K @ R @ K.T
         self.P = 0.5 * (self.P + self.P.T)
+        if self.warp_distance is not None and all(n in y for n in GEAR_MEASUREMENTS):
+            self.warp_distance += self.warp_alpha * (math.hypot(y["gear_aft"], y["gear_starboard"]) - self.warp_distance)
         self._keep_warp_length()
 
     def _keep_warp_length(self) -> None:

@@ -7,7 +7,10 @@ What differs from the plant (ship.integrator over ship.model), and why:
   continuous derivatives (the plant's ~1,300 kinks in a 1 s step make exact-Hessian solvers cycle);
 * the actuators are states and their rates the decision variables (bounded in the optimisation, not clipped
   inside the step): delta' = delta_rate, n_ref' = n_ref_rate, azimuth' = azimuth_rate, and the thruster's
-  first-order lag thrust' = (thrust_cmd - thrust) / tau. The azimuth is never wrapped;
+  first-order lag thrust' = (min(thrust_cmd, T_lim(n, n_ref)) - thrust) / tau, T_lim the plant's cap on the thrust
+  target (ship.thruster ``thrust_limit``: a PTO-fed thruster gets the power the shaft generator gives at n, and the
+  power management sheds it as n falls below n_ref), so the plan never counts on more thrust than the plant gives.
+  The azimuth is never wrapped;
 * the trawl model may be replaced (``PredictionSpec.trawl_model``: the smooth taut variant);
 * the second shaft, the overload timer and the overload integral are left out (a twin screw is predicted with both shafts at n);
 * the shaft and governor ODE are kept (the governor's slow pole makes n = n_ref a poor prediction);
@@ -40,7 +43,7 @@ from .config import PredictionSpec
 LEFT_OUT = ("n_2", "governor_2", "overload_time", "overload_excess")
 BIASES = ("bias_u", "bias_v", "bias_r")
 PARAMETERS = ENVIRONMENT + BIASES
-SIGNALS = ("shaft_torque_ratio", "overload_margin", "thruster_power_ratio", "u_water_ms", "v_water_ms")
+SIGNALS = ("shaft_torque_ratio", "engine_load_ratio", "overload_margin", "thruster_power_ratio", "u_water_ms", "v_water_ms")
 _RATE_OF = {"delta": "delta_rate", "n_ref": "n_ref_rate", "azimuth": "azimuth_rate"}
 
 
@@ -116,12 +119,36 @@ class Prediction:
             if name in _RATE_OF:
                 out.append(u[self.iu[_RATE_OF[name]]])
             elif name == "thrust":
-                out.append((u[self.iu["thrust_cmd"]] - x[self.ix["thrust"]]) / self.model.thruster.time_constant)
+                out.append((self.thrust_target(x, u[self.iu["thrust_cmd"]]) - x[self.ix["thrust"]]) / self.model.thruster.time_constant)
             else:
                 d = xdot_full[IDX[name]]
                 bias = {"u": "bias_u", "v": "bias_v", "r": "bias_r"}.get(name)
                 out.append(d + p[self.ip[bias]] if bias else d)
         return ca.vertcat(*out)
+
+    def thrust_target(self, x, thrust_cmd):
+        """The thrust the lag runs to (SX): the command, capped as the plant caps it (ship.integrator.actuator_paths:
+        ``AzimuthThruster.thrust_limit`` at the shaft speed and rpm set point) where the supply sets a cap that moves
+        (a PTO); the command's own bound [0, command_limit] is the optimisation's."""
+        th = self.model.thruster
+        if th.supply_source != "pto":
+            return thrust_cmd
+        n_ref = x[self.ix["n_ref"]]
+        n = x[self.ix["n"]] if "n" in self.ix else n_ref
+        return self.xp.fmin(thrust_cmd, self.thrust_limit(n, n_ref))
+
+    def thrust_limit(self, n, n_ref):
+        """AzimuthThruster.thrust_limit (SX, a PTO supply) in a form whose Jacobian stays finite: T_max (c n f)^(2/3),
+        f = clip(1 - (n_ref - n) / shed, 0, 1), c = capacity efficiency / (n_rated P_rated), capped at the command limit.
+        The same formula as the plant's, with f floored at 1e-9 after its smooth clip: the power's slope is infinite
+        at 0 and the smooth fmin/fmax round to 0 or just below it there (a NaN in the Jacobian), which the plant's
+        exact clip never does. The floor moves the cap by T_max (1e-9)^(2/3) = 2e-2 N at most (tests/test_mpc_prediction.py
+        compares the two)."""
+        th, xp = self.model.thruster, self.xp
+        kept = xp.fmin(xp.fmax(1.0 - (n_ref - n) * (1.0 / th.shed_speed), 0.0), 1.0)
+        kept = ca.fmax(kept, 0.0) + 1e-9
+        share = ca.fmax(n, 1e-6) * kept * (th.supply_capacity * th.supply_efficiency / (th.pto_rated_speed * th.rated_power))
+        return xp.fmin(th.command_limit + 0.0 * n, th.max_thrust * share ** (2.0 / 3.0))
 
     def rk4_step(self, x, u, p, h):
         """One RK4 step of length h (s) with the inputs held."""
@@ -153,6 +180,26 @@ class Prediction:
         """SIGNALS of ship.symbolic at state x (SX): torque ratio, overload margin, thruster power ratio, water velocity."""
         values = self.bundle.signals(self.full_state(x), p[: len(ENVIRONMENT)])
         return {n: values[self.bundle.signal_names.index(n)] for n in SIGNALS}
+
+    def task_expressions(self, x, p) -> dict:
+        """What the trawl task scores, at state x (SX, the track frame of the active leg), from the model's own force
+        code: ``gear_cross_track`` (m, the gear's y), ``gear_cross_rate`` (m/s, its ground velocity across the track),
+        ``trawl_speed`` (m/s, ShipModel.trawl_speed: the gear's speed through the water; the taut gear moves with
+        the towing point's water velocity along the warp) and ``gear_distance`` (m, towing point to gear). Without
+        gear states the ship stands in: y, 0, |V_water| and 0."""
+        m = self.model
+        s = dict(zip(STATE, ca.vertsplit(self.full_state(x))))
+        env = dict(zip(ENVIRONMENT, ca.vertsplit(p[: len(ENVIRONMENT)])))
+        f = m.forces(self.xp, s, env)
+        speed = m.trawl_speed(self.xp, s, env, f) + 0.0 * x[0]
+        rates = f.get("gear_rates", {})
+        if "gear_y" not in rates or "gear_y" not in self.ix:
+            return {"gear_cross_track": x[self.ix["y"]], "gear_cross_rate": 0.0 * x[0], "trawl_speed": speed,
+                    "gear_distance": 0.0 * x[0]}
+        tx, ty = m.trawl.tow_point(self.xp, s["x"], s["y"], s["psi"])
+        dx, dy = s["gear_x"] - tx, s["gear_y"] - ty
+        return {"gear_cross_track": s["gear_y"], "gear_cross_rate": rates["gear_y"] + 0.0 * x[0], "trawl_speed": speed,
+                "gear_distance": ca.sqrt(dx * dx + dy * dy)}
 
     def step_scales(self) -> tuple[np.ndarray, np.ndarray]:
         """Typical magnitudes of one SQP step of each state and input (SI), to scale the QP's variables."""

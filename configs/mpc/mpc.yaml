@@ -1,7 +1,7 @@
 # The torque-constrained NMPC track-keeper (mpc/; agents/mpc_controller.py, configs/agents/mpc.yaml).
 # Keys: mpc/config.py (units in the names). Weights multiply squared, scaled residuals per second of horizon.
 name: mpc
-description: NMPC, 60 s horizon of 12 x 5 s intervals, RTI with HPIPM, shaft torque ratio <= 0.95 (soft, exact L1)
+description: NMPC, 60 s horizon of 12 x 5 s intervals, RTI with HPIPM, engine load (propeller + thruster PTO) <= 0.95 (soft, exact L1); the gear's track at the trawl speed
 horizon_s: 60.0
 intervals: 12
 prediction:
@@ -13,8 +13,8 @@ weights:
   # 5 per (10 m)^2 s: with 1.0 the torque-limited MPC, set 100-140 m off the line by BF 9 from the beam at the
   # start, kept its speed instead of coming back (success 0.75, 41.5 m RMS in BF 9); with 5.0 it comes back
   # (1.00, 23.6 m) at 0.02-0.13 m/s RMS speed error instead of 0.01-0.10 (README, "MPC weights").
-  cross_track: 5.0       # per (10 m)^2 s
-  speed: 1.0             # per (0.25 m/s)^2 s, speed through the water against the trawling speed
+  cross_track: 5.0       # per (10 m)^2 s, the task point's: the gear's lead e_g + tau / (1 + k) de_g/dt (mpc/shooting.py)
+  speed: 1.0             # per (0.25 m/s)^2 s, the trawl speed (the gear through the water) against the trawling speed
   yaw_rate: 0.1          # per (0.5 deg/s)^2 s
   rudder: 0.05
   thrust: 0.05
@@ -26,10 +26,12 @@ weights:
   heading: 0.01          # towards the crab into the estimated cross current
   thruster_side: 0.01    # azimuth towards the weather side of the estimated steady lateral load
   terminal: 10.0         # s of the last node's state terms
+gear:
+  gain: 1.0              # k: a gear error decays as exp(-(1 + k) t / tau), tau = d / V ~ 310 s (the autopilot's e + o + k e_g)
 scales: {cross_track_m: 10.0, speed_ms: 0.25, yaw_rate_deg_s: 0.5, heading_deg: 10.0}
 constraints:
   torque: true
-  torque_margin: 0.05    # Q / Q_rated <= 0.95 in the prediction (model error and gusts take the rest)
+  torque_margin: 0.05    # L = (Q_prop + Q_PTO) / Q_rated <= 0.95 in the prediction (model error and gusts take the rest)
   thruster_power_kw: 1200.0
   corridor_fraction: 0.8
   heading_max_deg: 60.0
