@@ -142,7 +142,7 @@ class Prediction:
         f = clip(1 - (n_ref - n) / shed, 0, 1), c = capacity efficiency / (n_rated P_rated), capped at the command limit.
         The same formula as the plant's, with f floored at 1e-9 after its smooth clip: the power's slope is infinite
         at 0 and the smooth fmin/fmax round to 0 or just below it there (a NaN in the Jacobian), which the plant's
-        exact clip never does. The floor moves the cap by T_max (1e-9)^(2/3) = 2e-2 N at most (tests/test_mpc_prediction.py
+        exact clip never does. The floor moves the cap by T_max (1e-9)^(2/3) = 0.18 N at most (tests/test_mpc_prediction.py
         compares the two)."""
         th, xp = self.model.thruster, self.xp
         kept = xp.fmin(xp.fmax(1.0 - (n_ref - n) * (1.0 / th.shed_speed), 0.0), 1.0)

@@ -1,14 +1,18 @@
-"""The MPC in closed loop with the environment (issues 18 and 21): the shaft constraint holds where it binds, the crab
-reference points into a cross current, and ``reset()`` gives back a fresh controller.
+"""The MPC in closed loop with the environment (issues 17, 18 and 21): the engine-load constraint holds where it binds,
+the crab reference points into a cross current, the gear is kept on the line in a beam current, and ``reset()`` gives
+back a fresh controller.
 
 1. Torque-limited: BF 9 with wind, waves and the 0.75 m/s current all from ahead (configs/benchmarks/default.yaml's
    ``head``), the settled start (the ship begins at the 0.95 Q_rated the trim allows, 2.35 kn through the water:
    envs/README.md). Holding 3 kn there needs 105 rpm and 1.30 Q_rated (``python -m ship.studies.head_weather``,
    README "The constraint binds"), so a speed-keeper free to overload does: the unconstrained MPC
-   (configs/agents/mpc_unconstrained.yaml) runs above Q_rated for most of 120 s, while the constrained one
-   (configs/agents/mpc.yaml, planning Q / Q_rated <= 1 - torque_margin = 0.95) never exceeds 1.0 after the first
-   5 s (the start is itself at 0.95) and runs at its planned limit (mean above 0.9 from 30 s on).
-2. Crab: BF 6 wind and waves from ahead (no lateral push to speak of) and its 0.75 m/s current from the starboard beam
+   (configs/agents/mpc_unconstrained.yaml) runs above rated for most of 120 s, while the constrained one
+   (configs/agents/mpc.yaml, planning L <= 1 - torque_margin = 0.95) never exceeds 1.0 after the first 5 s (the start
+   is itself at 0.95) and runs at its planned limit (mean above 0.9 from 30 s on). The signal is the engine load
+   L = (Q_prop + Q_PTO) / Q_rated (issue 17: the bow thruster is fed by a shaft generator on the main engine, so thrust
+   bought with the thruster loads the same engine; info ``engine_load_ratio``), not the propeller's torque alone: an
+   MPC that pushed ahead with the thruster at a propeller torque of 0.95 would overload the engine.
+2. Crab (the ship's track: ``task.reference: ship``, the heading question is the ship's): BF 6 wind and waves from ahead (no lateral push to speak of) and its 0.75 m/s current from the starboard beam
    (from 90 deg) for ship 0, from the port beam (270 deg) for ship 1, the unsettled start (on the line, on its course,
    no crab: the ship must find the crab itself). Signs (reference/physics.md 1, envs/README.md): directions are
    "coming from", clockwise from north; the track runs north, so a current from 90 deg moves the water west, to port
@@ -20,7 +24,15 @@ reference points into a cross current, and ``reset()`` gives back a fresh contro
    average, mirror images within 3 deg on average (the rest of the lateral balance is the thruster's and the hull's
    drift, so the realised crab is smaller than the reference; measured about 15 deg), while both keep the line
    (|e| < 5 m after 60 s).
-3. ``reset()`` (issue 18 item 8): an episode run on a fresh controller, then again on the same controller after
+3. The gear's track (issue 17, the default ``task.reference: gear``): a pure 0.75 m/s current from the starboard beam
+   (no wind, no waves), the settled start (the gear on the line, the ship up-current of it). The gear streams along the
+   water-relative velocity, so to hold it on the line the ship must stand (d + |x_tow|) c / V up-current of it
+   (physics.md section 10; d the warp's horizontal length, tests/test_trawl_task.py's hand calculation: 1 % of the
+   env's own steady tow). The MPC keeps the gear within 5 m of the line from 200 s on (the gear's time constant is
+   d / V ~ 310 s: a start error of the settled trim is the first minutes' business), the ship within 10 % of that
+   offset, and the trawl speed within 2 % of 3 kn. An MPC that kept the ship on the line instead would leave the gear
+   ~260 m down-current.
+4. ``reset()`` (issue 18 item 8): an episode run on a fresh controller, then again on the same controller after
    another episode in between, and once more right after: the actions are bit-identical (the wind filter's mean,
    the estimate, the plan and its age, the weather side and the counters used to survive a reset).
 
@@ -43,18 +55,21 @@ V_TRAWL = 1.5433  # 3 kn, m/s
 
 
 def _episode(ctl, env, weather, seconds: int, seed: int = 0, probe=None) -> dict:
-    """Reset ``env`` (one weather mapping per ship) and ``ctl``, step ``seconds``; per-step arrays (steps, ships)."""
+    """Reset ``env`` (one weather mapping per ship, or None: the env's own) and ``ctl``, step ``seconds``; per-step arrays (steps, ships)."""
     n = env.num_envs
-    obs, _ = env.reset(seed=seed, options={"weather": weather})
+    obs, _ = env.reset(seed=seed, options={"weather": weather} if weather is not None else None)
     ctl.reset(n)
     info = reset_instruments(env)
-    out = {k: [] for k in ("actions", "torque", "cross_track", "speed", "psi", "probe")}
+    out = {k: [] for k in ("actions", "torque", "load", "cross_track", "ship_cross_track", "trawl_speed", "speed", "psi", "probe")}
     for _ in range(seconds):
         actions = ctl.act(obs, info)
         out["actions"].append(actions.copy())
         obs, _, terminated, truncated, step_info = env.step(actions)
         info = instrument_info(step_info)
         out["torque"].append(np.asarray(step_info["shaft_torque_ratio"], dtype=float).copy())
+        out["load"].append(np.asarray(step_info["engine_load_ratio"], dtype=float).copy())
+        out["ship_cross_track"].append(np.asarray(step_info["ship_cross_track_m"], dtype=float).copy())
+        out["trawl_speed"].append(np.asarray(step_info["trawl_speed_m_s"], dtype=float).copy())
         out["cross_track"].append(np.asarray(step_info["cross_track_m"], dtype=float).copy())
         out["speed"].append(np.asarray(step_info["speed_through_water_m_s"], dtype=float).copy())
         out["psi"].append(env.core.state[:, IDX["psi"]].copy())  # the true heading (course 0: the heading error)
@@ -75,11 +90,12 @@ def test_the_constrained_mpc_keeps_the_shaft_within_its_rating_where_it_binds(he
     ctl = agents.make("mpc", agents.ControllerContext.from_env(env))
     assert ctl.config.constraints.torque and 1.0 - ctl.config.constraints.torque_margin == pytest.approx(0.95)
     run = _episode(ctl, env, [HEAD_BF9], 120)
-    torque = run["torque"][:, 0]
-    assert torque[5:].max() <= 1.0, f"Q / Q_rated up to {torque[5:].max():.3f}"
-    assert np.count_nonzero(torque > 1.0) == 0
-    # it is torque-limited, not idle: it runs at the rating it plans for (the unconstrained one, below, goes over)
-    assert torque[30:].mean() > 0.9
+    load = run["load"][:, 0]
+    assert load[5:].max() <= 1.0, f"L up to {load[5:].max():.3f}"
+    assert np.count_nonzero(load > 1.0) == 0
+    assert np.all(run["torque"][:, 0] <= load + 1e-12)  # the propeller's share is part of it
+    # it is load-limited, not idle: it runs at the rating it plans for (the unconstrained one, below, goes over)
+    assert load[30:].mean() > 0.9
     d = ctl.diagnostics()
     assert d["fallbacks"] == 0 and d["errors"] == 0
 
@@ -89,18 +105,19 @@ def test_the_unconstrained_mpc_overloads_the_shaft_in_the_same_weather(head_bf9_
     ctl = agents.make("mpc_unconstrained", agents.ControllerContext.from_env(env))
     assert not ctl.config.constraints.torque
     run = _episode(ctl, env, [HEAD_BF9], 120)
-    torque = run["torque"][:, 0]
-    assert np.count_nonzero(torque > 1.0) >= 60, f"over rated for {np.count_nonzero(torque > 1.0)} s of 120"
-    assert torque.max() > 1.05
+    load = run["load"][:, 0]
+    assert np.count_nonzero(load > 1.0) >= 60, f"over rated for {np.count_nonzero(load > 1.0)} s of 120"
+    assert load.max() > 1.05
 
 
 # ------------------------------------------------------------------------------------------ 2. the crab's sign
 def test_the_crab_points_into_a_cross_current_from_either_beam():
     weather = [{"scenario": "bf6", "wind_from_deg": 0.0, "wave_from_deg": 0.0, "current_from_deg": 90.0},
                {"scenario": "bf6", "wind_from_deg": 0.0, "wave_from_deg": 0.0, "current_from_deg": 270.0}]
-    env = TrackKeepingVectorEnv(2, config="trackkeeping", time_limit_s=300.0,
+    env = TrackKeepingVectorEnv(2, config="trackkeeping", time_limit_s=300.0, task={"reference": "ship"},
                                 initial={"settled": False, "cross_track_m": 0.0, "heading_deg": 0.0})
     ctl = agents.make("mpc", agents.ControllerContext.from_env(env))
+    assert not ctl.limits.gear  # the ship's track
 
     def heading_references(c) -> list:
         refs = []
@@ -128,7 +145,55 @@ def test_the_crab_points_into_a_cross_current_from_either_beam():
     assert np.abs(run["cross_track"][60:]).max() < 5.0
 
 
-# ------------------------------------------------------------------------------------------ 3. reset
+# ------------------------------------------------------------------------------------------ 3. the gear's track
+def _beam_current_env(tmp_path, **overrides) -> TrackKeepingVectorEnv:
+    path = tmp_path / "beam_current.yaml"
+    path.write_text("name: beam_current\ndescription: a pure 0.75 m/s current from the starboard beam (tests)\n"
+                    "vessel: trawler\nduration_s: 600\ncurrent: {enabled: true, speed_ms: 0.75, from_deg: 90}\n")
+    return TrackKeepingVectorEnv(1, config="trackkeeping", time_limit_s=600.0,
+                                 weather={"scenarios": [str(path)], "random_directions": False},
+                                 initial={"cross_track_m": 0.0, "heading_deg": 0.0},
+                                 track={"kind": "straight", "length_m": 3000.0}, **overrides)
+
+
+def _gear_offset(model) -> float:
+    """(d + |x_tow|) c / V: where the ship stands up-current of a gear on the line (tests/test_trawl_task.py)."""
+    from ship import units
+
+    t = model.cfg.trawl
+    pull = units.tonnes_force_to_n(t.pull_t)
+    L = t.warp_length_m
+    stretch = pull * L / (t.warp_axial_stiffness_MN * 1e6) - t.warp_weight_in_water_N_m**2 * L**3 / (24 * pull**2)
+    return (L + stretch + abs(t.tow_point_x_lpp) * model.lpp) * 0.75 / V_TRAWL
+
+
+def test_the_mpc_keeps_the_gear_on_the_line_in_a_beam_current_with_the_ship_up_current(tmp_path):
+    env = _beam_current_env(tmp_path)
+    ctl = agents.make("mpc", agents.ControllerContext.from_env(env))
+    assert ctl.limits.gear and ctl.limits.trawl_speed  # the env's default task
+    run = _episode(ctl, env, None, 400)
+    gear, ship = run["cross_track"][:, 0], run["ship_cross_track"][:, 0]
+    assert np.abs(gear[200:]).max() < 5.0, f"gear up to {np.abs(gear[200:]).max():.1f} m off the line"
+    offset = _gear_offset(env.core.model)  # about 263 m, to starboard: the current comes from the east
+    assert offset > 200.0
+    assert np.all(np.abs(ship[200:] - offset) < 0.1 * offset), (ship[200:].min(), ship[200:].max(), offset)
+    assert np.all(np.abs(run["trawl_speed"][200:, 0] - V_TRAWL) < 0.02 * V_TRAWL)
+    d = ctl.diagnostics()
+    assert d["errors"] == 0 and d["fallbacks"] <= 5
+
+
+def test_with_the_ships_track_as_the_task_the_mpc_keeps_the_ship_on_the_line_instead(tmp_path):
+    """The same beam current with ``task.reference: ship``: the MPC holds the ship on the line and the gear streams the
+    offset down-current of it (the two tasks differ by the whole offset, so the first test cannot pass by accident)."""
+    env = _beam_current_env(tmp_path, task={"reference": "ship"})
+    ctl = agents.make("mpc", agents.ControllerContext.from_env(env))
+    assert not ctl.limits.gear
+    run = _episode(ctl, env, None, 120)
+    assert np.abs(run["cross_track"][60:, 0]).max() < 5.0  # the task's, here the ship's
+    assert np.all(run["ship_cross_track"][:, 0] == run["cross_track"][:, 0])
+
+
+# ------------------------------------------------------------------------------------------ 4. reset
 def test_reset_returns_the_mpc_to_a_fresh_controller():
     episode = {"scenario": "bf7", "wind_from_deg": 90.0, "wave_from_deg": 90.0, "current_from_deg": 90.0}
     other = {"scenario": "bf8", "wind_from_deg": 0.0, "wave_from_deg": 0.0, "current_from_deg": 225.0}
