@@ -154,11 +154,13 @@ def _errors(pred: Prediction, f, starts, inputs, env, targets, rows=None) -> dic
 
 def _shedding(plant, starts, ends, commands) -> np.ndarray:
     """Samples in which the power management's cap on the thrust target (ship.thruster ``thrust_limit``) is below the
-    command at the interval's start or end: the cap moves within it, and the plant holds it over each 0.25 s substep
+    command at the interval's start or end, or the shaft ends 1 rpm or more below its set point: the cap moves within it, and the plant holds it over each 0.25 s substep
     (ship.integrator.actuator_paths) where the prediction follows it continuously."""
     th = plant.thruster
     cap = [th.thrust_limit(np, z[:, IDX["n"]], z[:, IDX["n_ref"]]) for z in (starts, ends)]
-    return (cap[0] < commands[:, 3]) | (cap[1] < commands[:, 3])
+    # the shaft 1 rpm or more below its set point at the end: between the two it may have dipped into the PMS's band
+    dipping = (ends[:, IDX["n_ref"]] - ends[:, IDX["n"]]) * 60.0 > 1.0
+    return (cap[0] < commands[:, 3]) | (cap[1] < commands[:, 3]) | dipping
 
 
 # While the cap moves, the plant's zero-order hold over a substep h = 0.25 s leaves the thrust up to T_max h / tau =
