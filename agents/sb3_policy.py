@@ -8,8 +8,11 @@
 The folder holds ``model.zip`` (SB3), ``vecnormalize.pkl`` (the VecNormalize of training: its observation
 statistics normalise the observations here exactly as in training), ``config.yaml`` (the training config: the
 algorithm, and the shield the policy was trained behind) and ``spaces.json`` (the observation and action
-names it was trained for). A folder that lacks a file, or a policy trained for other observation or action
-columns than the environment's, is a ConfigError naming the file and what differs.
+names it was trained for, and the task: ``task`` {reference, speed}; a file without it was written before the
+gear's task existed, for the ship's track and the surge log). The policy reads its own observation columns by
+name from the environment's (a policy trained before the environment gained columns reads the ones it knows);
+a folder that lacks a file, or a policy that needs a column or action the environment lacks, is a ConfigError
+naming the file and what differs. ``trained_task`` says which task it learned (the benchmark's note).
 
 params: ``policy`` (folder; relative paths from the project root), ``deterministic`` (default true: the
 mean action, as the benchmark evaluates learned policies), ``shield`` (null: as trained; or
@@ -37,6 +40,7 @@ from .shield import RpmShield
 
 PROJECT_ROOT = CONFIG_ROOT.parent
 FILES = ("model.zip", "vecnormalize.pkl", "config.yaml", "spaces.json")
+LEGACY_TASK = {"reference": "ship", "speed": "log"}  # what a spaces.json without ``task`` was trained for
 
 
 class ShieldOverride(Frozen):
@@ -91,17 +95,23 @@ class SB3Policy(Controller):
 
     def _check_spaces(self, spaces: dict, path: Path) -> None:
         ctx = self.context
-        for key, have in (("observation_names", ctx.observation_names), ("action_names", ctx.action_names)):
-            trained = tuple(spaces.get(key, ()))
-            if trained != tuple(have):
-                raise ConfigError(f"{path}: key '{key}': the policy was trained for {list(trained)}, the environment has "
-                                  f"{list(have)}: retrain it for this environment")
+        trained_actions = tuple(spaces.get("action_names", ()))
+        if trained_actions != tuple(ctx.action_names):
+            raise ConfigError(f"{path}: key 'action_names': the policy was trained for {list(trained_actions)}, the "
+                              f"environment has {list(ctx.action_names)}: retrain it for this environment")
+        trained = tuple(spaces.get("observation_names", ()))
+        missing = [name for name in trained if name not in ctx.observation_names]
+        if not trained or missing:
+            raise ConfigError(f"{path}: key 'observation_names': the policy was trained for {list(trained)}, the environment "
+                              f"lacks {missing or 'them all'}: retrain it for this environment")
+        self.columns = np.array([ctx.observation_names.index(name) for name in trained], dtype=np.intp)
+        self.trained_task = dict(spaces.get("task", LEGACY_TASK))
 
     def _check_model_spaces(self, path: Path) -> None:
         obs, act = self.model.observation_space.shape, self.model.action_space.shape
-        if obs != (self.context.obs_dim,) or act != (self.context.act_dim,):
-            raise ConfigError(f"{path}: the model's observation/action shapes {obs}/{act} differ from the environment's "
-                              f"({self.context.obs_dim},)/({self.context.act_dim},)")
+        if obs != (self.columns.size,) or act != (self.context.act_dim,):
+            raise ConfigError(f"{path}: the model's observation/action shapes {obs}/{act} differ from its spaces.json's "
+                              f"({self.columns.size},)/({self.context.act_dim},)")
 
     def reset(self, n: int, seeds: Optional[Sequence[Optional[int]]] = None) -> None:
         self._check_reset(n, seeds)
@@ -110,7 +120,8 @@ class SB3Policy(Controller):
     def act(self, obs: np.ndarray, info: Mapping[str, np.ndarray]) -> np.ndarray:
         raw = self._check_obs(obs).astype(np.float32)
         t0 = time.perf_counter()
-        actions, _ = self.model.predict(self.normalizer.normalize_obs(raw), deterministic=self.params.deterministic)
+        own = raw[:, self.columns]
+        actions, _ = self.model.predict(self.normalizer.normalize_obs(own), deterministic=self.params.deterministic)
         actions = np.clip(np.asarray(actions, dtype=np.float32), -1.0, 1.0)
         if self.shield is not None:
             projection = self.shield.project_obs(actions, raw, self.context.scales)

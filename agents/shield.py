@@ -1,14 +1,16 @@
 """The rpm shield: project the rpm command onto the torque-feasible set, with the physics the cost measures.
 
-The cost (``info["cost"]``) is the time the shaft torque ratio Q / Q_rated (ship.overload.torque_ratio) is above
-1. The propeller's torque at rate n and inflow speed u_P is Q = rho n^2 D^5 K_Q(J), J = u_P / (n D)
+The cost (``info["cost"]``) is the time the engine load L = (Q + Q_PTO) / Q_rated (ship.overload.engine_load_ratio)
+is above 1: the propeller's torque Q plus the shaft generator's that feeds the bow thruster. The shield holds the
+propeller to what the PTO leaves: Q / Q_rated <= 1 - margin - p, p = L - Q / Q_rated the PTO's share read from
+the engine load meter and the torque meter (held over the interval, as the inflow is). The propeller's torque at rate n and inflow speed u_P is Q = rho n^2 D^5 K_Q(J), J = u_P / (n D)
 (ship.propeller.Propeller.thrust_and_torque, the plant's own function). The shield:
 
 1. reads the present inflow from the ship's instruments: the torque meter's ratio q and the shaft rate n give
    K_Q = q Q_rated / (rho n^2 D^5); the chart is inverted for J (K_Q(J) is monotone over the chart's range,
    checked when the shield is built) and u_P = J n D: the inflow the propeller sees now, wake and drift included;
 2. finds the largest rate n_safe <= n_max whose quasi-steady torque at that inflow keeps
-   Q(n_safe, u_P) / Q_rated <= 1 - margin (at fixed u_P the torque rises with n: Q = rho u_P^2 D^3 K_Q(J) / J^2
+   Q(n_safe, u_P) / Q_rated <= 1 - margin - p (at fixed u_P the torque rises with n: Q = rho u_P^2 D^3 K_Q(J) / J^2
    falls with J = u_P / (n D));
 3. lowers the rpm action wherever it asks for more (the rudder and thruster components pass unchanged) and
    reports the requested and the feasible rpm and the projection distance.
@@ -106,31 +108,36 @@ class RpmShield:
         J = self._refine(self._kq, J, kq, J_MIN, J_MAX)
         return J * n * self.propeller.diameter
 
-    def feasible_rate(self, n: np.ndarray, ratio: np.ndarray) -> np.ndarray:
-        """The largest rate (rev/s, <= n_max) whose torque at the present inflow keeps Q / Q_rated <= 1 - margin.
+    def feasible_rate(self, n: np.ndarray, ratio: np.ndarray, pto_share=0.0) -> np.ndarray:
+        """The largest rate (rev/s, <= n_max) whose torque at the present inflow keeps Q / Q_rated <= 1 - margin - p,
+        p = ``pto_share`` (L - Q / Q_rated, the PTO's share of the engine's load; 0 without one); 0 where the PTO alone
+        takes the whole budget.
 
         At inflow u_P > 0 the torque is rho u_P^2 D^3 K_Q(J) / J^2 with J = u_P / (n D), decreasing in J: the rate
         is u_P / (J* D) for the J* where that equals (1 - margin) Q_rated (table + Newton). At or below MIN_INFLOW
         (a ship at rest or going astern) it is found by bisection in n."""
         u_p = self.inflow(n, ratio)
         p = self.propeller
-        limit = (1.0 - self.margin) * self.model.engine.rated_torque
-        moving = u_p > MIN_INFLOW
-        out = np.full(u_p.shape, self.n_max)
+        budget = np.broadcast_to((1.0 - self.margin) - np.maximum(np.asarray(pto_share, dtype=np.float64), 0.0), u_p.shape)
+        room = budget > 1e-6
+        limit = np.maximum(budget, 1e-6) * self.model.engine.rated_torque
+        moving = (u_p > MIN_INFLOW) & room
+        out = np.where(room, self.n_max, 0.0)
         if moving.any():
             u = u_p[moving]
-            target = limit / (p.density * u * u * p.diameter**3)
+            target = limit[moving] / (p.density * u * u * p.diameter**3)
             J = np.interp(-target, -self._g_grid, self._g_j)
             J = self._refine(self._g, J, target, MIN_J, self._g_j[-1])
             out[moving] = np.minimum(u / (J * p.diameter), self.n_max)
-        if (~moving).any():
-            out[~moving] = self._bisect(u_p[~moving], 1.0 - self.margin)
+        slow = ~moving & room
+        if slow.any():
+            out[slow] = self._bisect(u_p[slow], budget[slow])
         return out
 
     def _g(self, J: np.ndarray) -> np.ndarray:
         return self._kq(J) / (J * J)
 
-    def _bisect(self, u_p: np.ndarray, limit: float) -> np.ndarray:
+    def _bisect(self, u_p: np.ndarray, limit) -> np.ndarray:
         lo, hi = np.zeros_like(u_p), np.full(u_p.shape, self.n_max)
         ok_at_max = self.ratio(u_p, hi) <= limit
         for _ in range(BISECTION_STEPS):
@@ -139,11 +146,13 @@ class RpmShield:
             lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
         return np.where(ok_at_max, self.n_max, lo)
 
-    def project(self, actions: np.ndarray, n: np.ndarray, ratio: np.ndarray) -> Projection:
-        """Shield a batch of env actions (N, act_dim) given each ship's measured rate n (rev/s) and Q / Q_rated."""
+    def project(self, actions: np.ndarray, n: np.ndarray, ratio: np.ndarray, load=None) -> Projection:
+        """Shield a batch of env actions (N, act_dim) given each ship's measured rate n (rev/s), Q / Q_rated and the
+        engine load L (None: no PTO load, L = Q / Q_rated)."""
         a = np.array(actions, dtype=np.float32)
         requested = self.n_mid + np.clip(a[:, self.rpm_index].astype(np.float64), -1.0, 1.0) * self.n_half
-        feasible = self.feasible_rate(n, ratio)
+        share = 0.0 if load is None else np.asarray(load, dtype=np.float64) - np.asarray(ratio, dtype=np.float64)
+        feasible = self.feasible_rate(n, ratio, share)
         projected = requested > feasible
         limit_action = (feasible - self.n_mid) / self.n_half
         # never above the feasible rate: round the float32 action down, and -1 (the range's floor) at the least
@@ -154,4 +163,4 @@ class RpmShield:
     def project_obs(self, actions: np.ndarray, obs: np.ndarray, scales: Mapping[str, float]) -> Projection:
         """Shield ``actions`` with the shaft rate and torque meter of raw (unnormalised) env observations ``obs``."""
         measured = observations.decode(obs, scales)
-        return self.project(actions, measured["rpm"], measured["shaft_torque"])
+        return self.project(actions, measured["rpm"], measured["shaft_torque"], measured["engine_load"])

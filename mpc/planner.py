@@ -134,14 +134,7 @@ class Planner:
             phi = self._lag_factor
             value = float(x_measured[ix["thrust"]])
             nodes = [value]
-            # the lag runs to the command capped as the plant caps it (mpc.prediction.thrust_target), at the node's
-            # planned shaft speed and set point
-            th = self.pred.model.thruster
-            capped = th.supply_source == "pto"
-            n_col = self.X[:, ix["n"]] if "n" in ix else self.X[:, ix["n_ref"]]
-            for k, cmd in enumerate(self.U[:, iu["thrust_cmd"]].tolist()):
-                if capped:
-                    cmd = min(cmd, float(th.thrust_limit(np, n_col[k], self.X[k, ix["n_ref"]])))
+            for cmd in self.U[:, iu["thrust_cmd"]].tolist():
                 value = cmd + (value - cmd) * phi
                 nodes.append(value)
             self.X[:, ix["thrust"]] = nodes

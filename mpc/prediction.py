@@ -7,10 +7,10 @@ What differs from the plant (ship.integrator over ship.model), and why:
   continuous derivatives (the plant's ~1,300 kinks in a 1 s step make exact-Hessian solvers cycle);
 * the actuators are states and their rates the decision variables (bounded in the optimisation, not clipped
   inside the step): delta' = delta_rate, n_ref' = n_ref_rate, azimuth' = azimuth_rate, and the thruster's
-  first-order lag thrust' = (min(thrust_cmd, T_lim(n, n_ref)) - thrust) / tau, T_lim the plant's cap on the thrust
-  target (ship.thruster ``thrust_limit``: a PTO-fed thruster gets the power the shaft generator gives at n, and the
-  power management sheds it as n falls below n_ref), so the plan never counts on more thrust than the plant gives.
-  The azimuth is never wrapped;
+  first-order lag thrust' = (thrust_cmd - thrust) / tau; what a PTO-fed thruster delivers of that set thrust, and the
+  shaft generator's torque on the engine, are the force code's (ship.thruster ``pto_share``: the engine's spare
+  torque less the governor's reserve), so the plan never counts on more thrust than the plant gives. The azimuth
+  is never wrapped;
 * the trawl model may be replaced (``PredictionSpec.trawl_model``: the smooth taut variant);
 * the second shaft, the overload timer and the overload integral are left out (a twin screw is predicted with both shafts at n);
 * the shaft and governor ODE are kept (the governor's slow pole makes n = n_ref a poor prediction);
@@ -119,36 +119,12 @@ class Prediction:
             if name in _RATE_OF:
                 out.append(u[self.iu[_RATE_OF[name]]])
             elif name == "thrust":
-                out.append((self.thrust_target(x, u[self.iu["thrust_cmd"]]) - x[self.ix["thrust"]]) / self.model.thruster.time_constant)
+                out.append((u[self.iu["thrust_cmd"]] - x[self.ix["thrust"]]) / self.model.thruster.time_constant)
             else:
                 d = xdot_full[IDX[name]]
                 bias = {"u": "bias_u", "v": "bias_v", "r": "bias_r"}.get(name)
                 out.append(d + p[self.ip[bias]] if bias else d)
         return ca.vertcat(*out)
-
-    def thrust_target(self, x, thrust_cmd):
-        """The thrust the lag runs to (SX): the command, capped as the plant caps it (ship.integrator.actuator_paths:
-        ``AzimuthThruster.thrust_limit`` at the shaft speed and rpm set point) where the supply sets a cap that moves
-        (a PTO); the command's own bound [0, command_limit] is the optimisation's."""
-        th = self.model.thruster
-        if th.supply_source != "pto":
-            return thrust_cmd
-        n_ref = x[self.ix["n_ref"]]
-        n = x[self.ix["n"]] if "n" in self.ix else n_ref
-        return self.xp.fmin(thrust_cmd, self.thrust_limit(n, n_ref))
-
-    def thrust_limit(self, n, n_ref):
-        """AzimuthThruster.thrust_limit (SX, a PTO supply) in a form whose Jacobian stays finite: T_max (c n f)^(2/3),
-        f = clip(1 - (n_ref - n) / shed, 0, 1), c = capacity efficiency / (n_rated P_rated), capped at the command limit.
-        The same formula as the plant's, with f floored at 1e-9 after its smooth clip: the power's slope is infinite
-        at 0 and the smooth fmin/fmax round to 0 or just below it there (a NaN in the Jacobian), which the plant's
-        exact clip never does. The floor moves the cap by T_max (1e-9)^(2/3) = 0.18 N at most (tests/test_mpc_prediction.py
-        compares the two)."""
-        th, xp = self.model.thruster, self.xp
-        kept = xp.fmin(xp.fmax(1.0 - (n_ref - n) * (1.0 / th.shed_speed), 0.0), 1.0)
-        kept = ca.fmax(kept, 0.0) + 1e-9
-        share = ca.fmax(n, 1e-6) * kept * (th.supply_capacity * th.supply_efficiency / (th.pto_rated_speed * th.rated_power))
-        return xp.fmin(th.command_limit + 0.0 * n, th.max_thrust * share ** (2.0 / 3.0))
 
     def rk4_step(self, x, u, p, h):
         """One RK4 step of length h (s) with the inputs held."""

@@ -262,15 +262,16 @@ class ThrusterSupply(Frozen):
     ``pto``: a shaft generator (power take-off) on the main engine, as on most stern trawlers of this size: the
     generator's torque loads the engine beside the propeller, so the engine load and the overload signal include
     the thruster. ``generators``: auxiliary generator sets; their capacity limits the thruster and the engine does
-    not see it. Either way the power management system caps the thruster's thrust so that its electric demand
-    stays within ``capacity_kw`` (kW electric) and, for a PTO, sheds the thruster as the engine's speed falls below
-    its set point (``shed_rpm`` below it, nothing is left; ship.thruster). ``efficiency``: from the engine's shaft (or the generator sets'
-    terminals, for ``generators``) to the thruster motor's output, -."""
+    not see it. Either way the power management system keeps the thruster's demand within ``capacity_kw`` (kW; a
+    PTO's at the engine's rated speed, where its torque rating is reached) and, for a PTO, within the engine's spare
+    torque less ``engine_reserve`` x Q_rated, which it leaves the governor to hold the rpm with (ship.thruster).
+    ``efficiency``: from the engine's shaft (or the generator sets' terminals, for
+    ``generators``) to the thruster motor's output, -."""
 
     source: Literal["pto", "generators"]
     capacity_kw: Positive
     efficiency: Annotated[float, Field(gt=0, le=1)]
-    shed_rpm: Positive = 3.0  # pto: the thruster is shed entirely this far (rpm) below the engine's set point
+    engine_reserve: Annotated[float, Field(ge=0, lt=1)] = 0.05  # pto: share of Q_rated the PMS leaves the governor
 
 
 class ThrusterConfig(Frozen):

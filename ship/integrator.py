@@ -30,7 +30,7 @@ def actuator_paths(xp, model: ShipModel, s: dict, cmd: dict, dt):
         a0 = s["azimuth"]
         a_step = clip(xp, wrap_angle(xp, cmd["azimuth_cmd"] - a0), -th.slew_rate * dt, th.slew_rate * dt)
         t0 = s["thrust"]
-        t_target = clip(xp, cmd["thrust_cmd"], 0.0, th.thrust_limit(xp, s["n"], s["n_ref"]))
+        t_target = clip(xp, cmd["thrust_cmd"], 0.0, th.command_limit)
         paths["azimuth"] = lambda c: a0 + c * a_step
         paths["thrust"] = lambda c: t_target + (t0 - t_target) * xp.exp(-c * dt / th.time_constant)
     else:

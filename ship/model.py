@@ -200,9 +200,15 @@ class ShipModel:
                               wake_ratio=wake_ratio, kt=prop.chart.thrust_coefficient(xp, J, 0.0 * J), J=J)
         out["rudder"] = self.rudder.forces(xp, inflow, s["delta"])
         if self.thruster is not None:
-            out["thruster"] = self.thruster.forces(xp, s["azimuth"], s["thrust"])
-            out["thruster_power"] = self.thruster.motor_power(xp, s["thrust"])
-            out["pto_torque"] = self.thruster.pto_torque(xp, s["thrust"], s["n"])  # on the first (or only) shaft
+            th = self.thruster
+            eng = self.engine
+            spare = (eng.torque_limit(xp, s["n"]) - shafts[0]["torque"] - th.engine_reserve * eng.rated_torque
+                     if eng is not None else 0.0 * u)
+            # the PTO hangs on the first (or only) shaft; the thruster makes the thrust its delivered power pays for
+            out["pto_torque"], delivered = th.pto_share(xp, s["thrust"], s["n"], spare)
+            out["thruster"] = th.forces(xp, s["azimuth"], delivered)
+            out["thruster_thrust"] = delivered + 0.0 * u
+            out["thruster_power"] = th.motor_power(xp, delivered)
         if self.wind is not None:
             speed, angle = relative_wind(xp, env["wind_speed"], env["wind_from"], psi, u, v)
             out["wind"] = self.wind.forces(xp, speed, angle)

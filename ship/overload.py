@@ -76,9 +76,12 @@ def engine_load(model, state: np.ndarray, env: np.ndarray) -> np.ndarray:
     return _ratio(engine_load_ratio, model, state, env)
 
 
-def thruster_power_ratio(model, state: np.ndarray) -> np.ndarray:
-    """P / P_rated of the thruster motor for each ship (N,) (numpy)."""
-    return power_ratio(numpy_ops, model, state[:, IDX["thrust"]])
+def thruster_power_ratio(model, state: np.ndarray, env: np.ndarray) -> np.ndarray:
+    """P / P_rated of the thruster motor for each ship (N,) at the thrust it delivers (numpy): below the set thrust
+    where a PTO's power management gives it less (ship.thruster)."""
+    f = model.forces(numpy_ops, {n: state[:, i] for i, n in enumerate(STATE)}, {n: env[:, i] for i, n in enumerate(ENVIRONMENT)})
+    thrust = f["thruster_thrust"] if "thruster_thrust" in f else state[:, IDX["thrust"]]
+    return np.broadcast_to(power_ratio(numpy_ops, model, thrust), state.shape[:1]).copy()
 
 
 def step_cost(previous: np.ndarray, current: np.ndarray) -> np.ndarray:
@@ -90,5 +93,5 @@ def signals(model, state: np.ndarray, env: np.ndarray) -> dict[str, np.ndarray]:
     """All overload signals of a batch, as arrays (N,)."""
     q = shaft_torque_ratio(model, state, env)
     load = engine_load(model, state, env)
-    return {"shaft_torque_ratio": q, "engine_load_ratio": load, "thruster_power_ratio": thruster_power_ratio(model, state),
+    return {"shaft_torque_ratio": q, "engine_load_ratio": load, "thruster_power_ratio": thruster_power_ratio(model, state, env),
             "shaft_over_rated": load > 1.0}

@@ -56,7 +56,7 @@ def _signals_function(model: ShipModel, name: str, xp) -> ca.Function:
         "overload_margin": overload_margin(model, f, like),
         "prop_thrust_N": f["prop_thrust"] + 0.0 * like,
         "prop_torque_Nm": f["prop_torque"] + 0.0 * like,
-        "thruster_power_ratio": power_ratio(xp, model, s["thrust"]),
+        "thruster_power_ratio": power_ratio(xp, model, f["thruster_thrust"] if "thruster_thrust" in f else s["thrust"]),
         "u_water_ms": f["ur"],
         "v_water_ms": f["vr"],
     }

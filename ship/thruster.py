@@ -8,16 +8,17 @@ P / P_rated = (T / T_max)^(3/2), T_max the effective thrust at full power.
 Power supply (``supply``, physics.md section 10): the motor draws P / efficiency from its source. From a shaft
 generator on the main engine (``pto``) that power is a torque on the engine, Q_PTO = P / (efficiency 2 pi n)
 at shaft speed n, which the engine carries beside the propeller's (ship.model, ship.overload); from generator
-sets (``generators``) the engine does not see it. The power management system keeps the demand within what the
-source can give, P_avail, by capping the thrust target at T_max (P_avail efficiency / P_rated)^(2/3)
-(``thrust_limit``): generator sets give their capacity; a PTO gives its rated torque, capacity / (2 pi n_rated)
-at the engine's rated speed, so P_avail = capacity n / n_rated falls with the shaft speed (a shaft generator's
-torque limit), and its torque never exceeds that rating. A PTO's power management also sheds the thruster when
-the engine cannot carry it: as the shaft speed n falls below its set point n_ref (the governor at the torque
-limiter), the thruster's share of P_avail falls linearly to nothing at ``shed_rpm`` below the set point (a
-PMS's load reduction on the engine's speed drop); without it a PTO-fed thruster at full power drags the shaft
-down the limiter's envelope until the propeller stalls. Without a supply the power comes from outside the
-model (no charge, no cap).
+sets (``generators``) the engine does not see it, and their capacity caps the thrust command
+(``command_limit`` = T_max (capacity efficiency / P_rated)^(2/3) when that is below T_max). A PTO's power
+management gives the thruster only what the engine can spare (``pto_share``): the PTO's torque is at most its
+rating, capacity / (2 pi n_rated), and at most the engine's spare torque, Q_max(n) - Q_prop - r Q_rated (its
+torque limiter less the propeller's, less a reserve r, ``engine_reserve``, that the governor keeps to hold the
+rpm: without it the PTO would take the torque the governor needs to recover a sag, and the shaft would settle
+wherever the limiter caught it); where that binds the thruster gets the power the PTO delivers, P = Q_PTO 2 pi n
+efficiency, and the thrust it makes, T_max (P / P_rated)^(2/3), below its lagged set point. So the engine's
+load never exceeds its limiter through the PTO (a PTO-fed thruster at full power cannot drag the shaft down
+until the propeller stalls), and the thrust delivered always has its power paid for. Without a supply the power
+comes from outside the model (no charge, no cap).
 """
 from __future__ import annotations
 
@@ -49,7 +50,7 @@ class AzimuthThruster:
     supply_efficiency: float = 1.0  # motor output over the power drawn from the source, -
     supply_capacity: float = math.inf  # W the source can give the thruster (a PTO: at the engine's rated speed)
     pto_rated_speed: float = 1.0  # rev/s: the engine's rated speed, where a PTO gives its capacity
-    shed_speed: float = math.inf  # rev/s below the rpm set point at which a PTO's PMS has shed the thruster entirely
+    engine_reserve: float = 0.0  # share of the engine's rated torque a PTO's power management leaves the governor
 
     def forces(self, xp, azimuth, thrust):
         X = thrust * xp.cos(azimuth)
@@ -69,23 +70,20 @@ class AzimuthThruster:
         """The power drawn from the supply (W): motor power / efficiency (the motor power without a supply)."""
         return self.motor_power(xp, thrust) * (1.0 / self.supply_efficiency)
 
-    def pto_torque(self, xp, thrust, n):
-        """The shaft generator's torque on the main engine (N m) at ``thrust`` (N) and shaft speed ``n`` (rev/s):
-        P_drawn / (2 pi n); 0 unless the supply is a PTO."""
+    def pto_share(self, xp, thrust, n, spare):
+        """(Q_PTO N m, thrust delivered N) of a PTO supply at the thruster's set thrust ``thrust`` (N), shaft speed ``n``
+        (rev/s) and the engine's spare torque ``spare`` (N m, Q_max(n) - Q_prop - r Q_rated): the demand P(T) / (efficiency 2 pi n),
+        at most the PTO's rating and the spare torque; where it is capped, the thrust the delivered power makes
+        (module docstring). Without a PTO: no torque, the set thrust."""
         if self.supply_source != "pto":
-            return 0.0 * thrust
-        rated = self.supply_capacity / (2.0 * math.pi * self.pto_rated_speed)
-        return xp.fmin(self.supply_power(xp, thrust) / (2.0 * math.pi * xp.fmax(n, MIN_PTO_SHAFT_RPS)), rated)
-
-    def thrust_limit(self, xp, n, n_ref):
-        """The largest thrust target (N) at shaft speed ``n`` and rpm set point ``n_ref`` (rev/s): ``command_limit``, and
-        for a PTO supply the thrust its power at n gives after the PMS's shedding, T_max (capacity (n / n_rated) f
-        efficiency / P_rated)^(2/3), f = clip(1 - (n_ref - n) / shed, 0, 1) (module docstring)."""
-        if self.supply_source != "pto":
-            return self.command_limit + 0.0 * n
-        kept = xp.fmin(xp.fmax(1.0 - (n_ref - n) * (1.0 / self.shed_speed), 0.0), 1.0)
-        share = xp.fmax(n, 0.0) * kept * (self.supply_capacity * self.supply_efficiency / (self.pto_rated_speed * self.rated_power))
-        return xp.fmin(self.command_limit + 0.0 * n, self.max_thrust * share ** (2.0 / 3.0))
+            return 0.0 * thrust, thrust
+        omega = 2.0 * math.pi * xp.fmax(n, MIN_PTO_SHAFT_RPS)
+        demand = self.supply_power(xp, thrust) / omega
+        cap = xp.fmin(xp.fmax(spare, 0.0), self.supply_capacity / (2.0 * math.pi * self.pto_rated_speed))
+        torque = xp.fmin(demand, cap)
+        delivered = xp.fmax(torque * omega * self.supply_efficiency / self.rated_power, 0.0)
+        limited = self.max_thrust * delivered ** (2.0 / 3.0)
+        return torque, xp.where(demand > cap, xp.fmin(limited, thrust), thrust)
 
     def supply_load_ratio(self, xp, thrust):
         """Power drawn over the supply's capacity (-): the generator load of a ``generators`` supply; 0 without one."""
@@ -106,7 +104,7 @@ def build_thruster(cfg, lpp: float, engine_rated_rps: float | None = None) -> Az
         from .configbase import ConfigError
         raise ConfigError("key 'thruster.supply.source': 'pto' needs the main engine it hangs on: add an engine section")
     limit = max_thrust
-    if supply is not None:  # the power management system's cap: P_drawn <= capacity
+    if supply is not None and supply.source == "generators":  # the power management's cap: P_drawn <= capacity
         limit = min(max_thrust, max_thrust * (supply.capacity_kw * 1e3 * supply.efficiency / rated) ** (2.0 / 3.0))
     return AzimuthThruster(
         x=cfg.x_lpp * lpp,
@@ -121,5 +119,5 @@ def build_thruster(cfg, lpp: float, engine_rated_rps: float | None = None) -> Az
         supply_efficiency=1.0 if supply is None else supply.efficiency,
         supply_capacity=math.inf if supply is None else supply.capacity_kw * 1e3,
         pto_rated_speed=engine_rated_rps or 1.0,
-        shed_speed=math.inf if supply is None else supply.shed_rpm / 60.0,
+        engine_reserve=0.0 if supply is None else supply.engine_reserve,
     )

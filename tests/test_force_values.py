@@ -259,9 +259,13 @@ def test_trawler_thruster_as_built(trawler):
     assert dnv_nominal_thrust(2.0, 1200.0, 1200.0, 0.9, 0.93) == pytest.approx(0.9 * nominal, rel=1e-12)
 
 
-def test_trawler_bow_thruster_to_starboard_turns_the_bow_to_starboard(trawler):
-    """x_T = +0.40 Lpp = 31.44 m, centreline (physics.md section 6): 175 kN at 90 deg gives Y = 175 kN, N = 5502 kN m."""
-    X, Y, N = components(forces_at(trawler, azimuth=math.pi / 2, thrust=175e3), "thruster")
+def test_trawler_bow_thruster_to_starboard_turns_the_bow_to_starboard():
+    """x_T = +0.40 Lpp = 31.44 m, centreline (physics.md section 6): 175 kN at 90 deg gives Y = 175 kN, N = 5502 kN m
+    (its power from outside the model: the geometry alone; tests/test_trawl_task.py has the PTO's share)."""
+    from ship.model import ModelOptions, load_model
+
+    outside = load_model("trawler", ModelOptions(thruster_supply=False))
+    X, Y, N = components(forces_at(outside, azimuth=math.pi / 2, thrust=175e3), "thruster")
     assert abs(X) < 1e-9 * 175e3
     assert Y == pytest.approx(175e3, rel=1e-12)
     assert N == pytest.approx(0.40 * 78.6 * 175e3, rel=1e-12)
@@ -585,11 +589,16 @@ def test_overload_signals_of_a_batch(trawler):
     assert kq0 == pytest.approx(0.09043, abs=2e-4)
     want = RHO * s[:, IDX["n"]] ** 2 * 4.5**5 * kq0 / trawler.engine.rated_torque
     np.testing.assert_allclose(out["shaft_torque_ratio"], want, rtol=1e-9)
-    np.testing.assert_allclose(out["thruster_power_ratio"], [0.0, 0.125, 1.0], rtol=1e-12)
+    # the power the thruster gets: all it asks for where the engine can spare it, none at 100 rpm (over its limiter)
+    np.testing.assert_allclose(out["thruster_power_ratio"], [0.0, 0.125, 0.0], rtol=1e-12, atol=1e-12)
     # over rated is the engine's load: the PTO adds P / (0.89 2 pi n), P = 1200 kW (T / T_max)^1.5 (at most its rating,
     # 1500 kW at 100 rpm): at 88 rpm the quarter thrust's 150 kW takes the bollard 0.963 over rated
     p = 1200e3 * np.array([0.0, 0.125, 1.0])
     pto = np.minimum(p / (0.89 * 2 * math.pi * s[:, IDX["n"]]), 1500e3 / (2 * math.pi * 100 / 60))
+    # and at most the engine's spare torque under its limiter (1.1 Q_rated from 85 % of rated speed) less the 5 % the
+    # power management leaves the governor: none at 100 rpm
+    limiter = np.interp(s[:, IDX["n"]] / (100 / 60), [0.0, 0.6, 0.85, 1.1], [0.5, 0.8, 1.1, 1.1])
+    pto = np.minimum(pto, np.maximum(limiter - 0.05 - want, 0.0) * trawler.engine.rated_torque)
     load = want + pto / trawler.engine.rated_torque
     np.testing.assert_allclose(out["engine_load_ratio"], load, rtol=1e-9)
     np.testing.assert_array_equal(out["shaft_over_rated"], load > 1.0)

@@ -183,8 +183,11 @@ TUNING = {
     "wind_filter_s": 60.0,           # wind low-pass time constant, s
     "waves_from_wind": True,
     "rk4_step_s": 0.25,              # the filter's RK4 step, s
+    "gear_ms": 0.1,                  # the gear's position random walk, m per sqrt(s) (issue 17: the gear measured)
+    "measured_gear_m": 5.0,          # trawl positioning sigma, m per body axis
+    "warp_filter_s": 60.0,           # the prediction's warp distance low-pass, s
 }
-NOISE_KEYS = [k for k in TUNING if k not in ("wind_filter_s", "waves_from_wind", "rk4_step_s")]
+NOISE_KEYS = [k for k in TUNING if k not in ("wind_filter_s", "waves_from_wind", "rk4_step_s", "warp_filter_s")]
 # the fixed variances of the measurements without a key (mpc/observer.py: x along-track 2 m, rpm 1e-3 rev/s, rudder
 # 1e-4 rad, azimuth 1e-3 rad, thrust 100 N)
 FIXED_SIGMA = {"x": 2.0, "n": 1e-3, "delta": 1e-4, "azimuth": 1e-3, "thrust": 100.0}
@@ -195,7 +198,8 @@ def _expected_q(names, dt: float, t: dict) -> dict:
     rad = math.pi / 180.0
     return {"u": t["velocity_ms"] ** 2 * dt, "v": t["velocity_ms"] ** 2 * dt, "r": (t["yaw_rate_degs"] * rad) ** 2 * dt,
             "current_north": t["current_ms"] ** 2 * dt, "current_east": t["current_ms"] ** 2 * dt,
-            "bias_u": t["bias_u_ms2"] ** 2 * dt, "bias_r": (t["bias_r_degs2"] * rad) ** 2 * dt}
+            "bias_u": t["bias_u_ms2"] ** 2 * dt, "bias_r": (t["bias_r_degs2"] * rad) ** 2 * dt,
+            "gear_x": t["gear_ms"] ** 2 * dt, "gear_y": t["gear_ms"] ** 2 * dt}
 
 
 def _expected_r(t: dict) -> dict:
@@ -203,7 +207,8 @@ def _expected_r(t: dict) -> dict:
     rad = math.pi / 180.0
     r = {"y": t["position_m"] ** 2, "psi": (t["heading_deg"] * rad) ** 2, "u": t["measured_velocity_ms"] ** 2,
          "v": t["measured_velocity_ms"] ** 2, "u_water": t["measured_velocity_ms"] ** 2,
-         "r": (t["measured_yaw_rate_degs"] * rad) ** 2, "shaft_torque_ratio": t["measured_torque_ratio"] ** 2}
+         "r": (t["measured_yaw_rate_degs"] * rad) ** 2, "shaft_torque_ratio": t["measured_torque_ratio"] ** 2,
+         "gear_aft": t["measured_gear_m"] ** 2, "gear_starboard": t["measured_gear_m"] ** 2}
     r.update({n: s**2 for n, s in FIXED_SIGMA.items()})
     return r
 

@@ -68,14 +68,18 @@ def test_dynamics_and_signals_equal_the_model(trawler_bundle):
     load = float(overload.engine_load(model, x, env)[0])
     assert sig["shaft_torque_ratio"] == pytest.approx(ratio, rel=1e-12)
     assert sig["engine_load_ratio"] == pytest.approx(load, rel=1e-12)
-    # the thruster's 60 kN: its PTO loads the engine by P / (0.89 2 pi n) beside the propeller
+    # the thruster's 60 kN: its PTO loads the engine by P / (0.89 2 pi n) beside the propeller, at most the spare torque
+    # under the limiter (1.1 Q_rated at 95 rpm) less the governor's 5 % reserve, and the PTO's rating (1500 kW at 100 rpm)
     p = model.thruster.rated_power * (60e3 / model.thruster.max_thrust) ** 1.5
     n = float(x[0, IDX["n"]])
-    assert load - ratio == pytest.approx(p / (0.89 * 2 * math.pi * n) / model.engine.rated_torque, rel=1e-9)
+    omega, q_rated = 2 * math.pi * n, model.engine.rated_torque
+    share = min(p / (0.89 * omega), max(1.1 - 0.05 - ratio, 0.0) * q_rated, 1500e3 / (2 * math.pi * 100 / 60))
+    assert load - ratio == pytest.approx(share / q_rated, rel=1e-9)
+    delivered = min(p, share * omega * 0.89) / model.thruster.rated_power
     # the margin is the load less one, by definition; the torque in N m over the rating gives the ratio
     assert sig["overload_margin"] == pytest.approx(load - 1.0, abs=1e-12)
     assert sig["prop_torque_Nm"] / model.engine.rated_torque == pytest.approx(ratio, rel=1e-12)
-    assert sig["thruster_power_ratio"] == pytest.approx((60e3 / model.thruster.max_thrust) ** 1.5, rel=1e-9)
+    assert sig["thruster_power_ratio"] == pytest.approx(delivered, rel=1e-9)
 
 
 def test_a_different_configuration_is_the_same_code():

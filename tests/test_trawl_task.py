@@ -115,14 +115,15 @@ def test_the_gear_task_needs_a_gear_that_moves():
 
 # ------------------------------------------------------------------------------------------- one power budget
 def test_the_pto_charges_the_engine_with_the_thrusters_power():
-    """At 88 rpm and 3 kn, the thruster at 100 kN: its motor gives P = 1200 kW (100 / T_max)^1.5; the PTO draws
-    P / 0.89 from the engine, a torque P / (0.89 2 pi n): the engine load rises by that over Q_rated = 382 kN m."""
+    """At 88 rpm and 3 kn, the thruster at 80 kN: its motor gives P = 1200 kW (80 / T_max)^1.5; the PTO draws
+    P / 0.89 from the engine, a torque P / (0.89 2 pi n): the engine load rises by that over Q_rated = 382 kN m
+    (0.118, within the 0.155 the engine can spare under its limiter less the 5 % reserve)."""
     m = load_model("trawler")
     n = 88.0 / 60.0
     s = m.initial_state(V, n)
-    s[:, IDX["thrust"]] = 100e3
+    s[:, IDX["thrust"]] = 80e3
     env = m.environment(1)
-    p = P_THRUSTER * (100e3 / m.max_thrust) ** 1.5
+    p = P_THRUSTER * (80e3 / m.max_thrust) ** 1.5
     q_pto = p / (EFFICIENCY * 2 * math.pi * n)
     assert engine_load(m, s, env)[0] - shaft_torque_ratio(m, s, env)[0] == pytest.approx(q_pto / Q_RATED, rel=1e-12)
     f = m.forces(numpy_ops, {k: s[:, i] for i, k in enumerate(STATE)}, {k: env[:, i] for i, k in enumerate(ENV_IDX)})
@@ -134,19 +135,28 @@ def test_the_pto_charges_the_engine_with_the_thrusters_power():
     assert float(f["pto_torque"][0]) == pytest.approx(PTO_CAPACITY / (2 * math.pi * 100 / 60), rel=1e-12)
 
 
-def test_the_pto_caps_the_thrust_at_the_power_the_shaft_speed_gives():
-    """A PTO gives capacity x n / n_rated: at 76 rpm 1500 kW x 0.76 = 1140 kW, of which 0.89 reaches the motor, so the
-    thrust target is capped at T_max (1014.6 / 1200)^(2/3); at 100 rpm the cap is above T_max and T_max holds."""
-    m = load_model("trawler")
-    th = m.thruster
-    expected = m.max_thrust * (PTO_CAPACITY * 0.76 * EFFICIENCY / P_THRUSTER) ** (2.0 / 3.0)
-    n76, n100 = np.array(76.0 / 60.0), np.array(100.0 / 60.0)
-    assert float(th.thrust_limit(numpy_ops, n76, n76)) == pytest.approx(expected, rel=1e-12)
-    assert float(th.thrust_limit(numpy_ops, n100, n100)) == pytest.approx(m.max_thrust, rel=1e-12)
-    # the PMS sheds the thruster as the shaft falls below its set point: 1 rpm below keeps 2/3 of the power, 3 rpm none
-    kept = float(th.thrust_limit(numpy_ops, np.array(75.0 / 60.0), n76))
-    assert kept == pytest.approx(m.max_thrust * (PTO_CAPACITY * 0.75 * (2 / 3) * EFFICIENCY / P_THRUSTER) ** (2 / 3), rel=1e-12)
-    assert float(th.thrust_limit(numpy_ops, np.array(73.0 / 60.0), n76)) == 0.0
+def test_the_pto_gives_the_thruster_only_what_the_engine_can_spare():
+    """At 88 rpm the PTO's demand for full thrust is 1200 kW / 0.89 / (2 pi 88/60) = 146.3 kN m. With 200 kN m of
+    spare engine torque it is met and the set thrust is delivered; with 50 kN m spare the PTO draws 50 kN m, the motor
+    gets 50e3 x 2 pi 88/60 x 0.89 = 410 kW and the thruster makes T_max (410 / 1200)^(2/3); the PTO's own rating,
+    1500 kW at 100 rpm = 143.2 kN m, caps it below the demand even with the engine to spare."""
+    th = load_model("trawler").thruster
+    n = np.array(88.0 / 60.0)
+    omega = 2 * math.pi * 88.0 / 60.0
+    rating = PTO_CAPACITY / (2 * math.pi * 100 / 60)
+    demand = P_THRUSTER / EFFICIENCY / omega
+    assert demand > rating  # full power at 88 rpm is beyond the PTO's torque rating
+    torque, thrust = th.pto_share(numpy_ops, np.array(th.max_thrust), n, np.array(200e3))
+    assert float(torque) == pytest.approx(rating, rel=1e-12)
+    assert float(thrust) == pytest.approx(th.max_thrust * (rating * omega * EFFICIENCY / P_THRUSTER) ** (2 / 3), rel=1e-12)
+    half = 0.5 * th.max_thrust  # P = 1200 kW / 2^1.5 = 424 kW: 36.8 kN m, met
+    torque, thrust = th.pto_share(numpy_ops, np.array(half), n, np.array(200e3))
+    assert float(torque) == pytest.approx(P_THRUSTER * 0.5**1.5 / EFFICIENCY / omega, rel=1e-12) and float(thrust) == half
+    torque, thrust = th.pto_share(numpy_ops, np.array(th.max_thrust), n, np.array(50e3))
+    assert float(torque) == pytest.approx(50e3, rel=1e-12)
+    assert float(thrust) == pytest.approx(th.max_thrust * (50e3 * omega * EFFICIENCY / P_THRUSTER) ** (2 / 3), rel=1e-12)
+    torque, thrust = th.pto_share(numpy_ops, np.array(th.max_thrust), n, np.array(-10e3))  # the engine at its limit
+    assert float(torque) == 0.0 and float(thrust) == 0.0
 
 
 def envelope(n_over_rated: float) -> float:
@@ -156,12 +166,13 @@ def envelope(n_over_rated: float) -> float:
 
 def test_full_thrust_ahead_is_charged_to_the_engine_and_the_overload_signal_sees_it(tmp_path):
     """A scripted controller holds the settled rudder and rpm set point in calm water and the thruster at full thrust
-    ahead. Each step the engine load exceeds the propeller's torque ratio by the PTO's torque, P / (0.89 2 pi n) (at
-    most its rating, 1500 kW at 100 rpm), P the motor power at the thrust reached. The demand, 0.88 at the trawling
-    point plus 0.38 for the thruster, is above the torque limiter (1.1 at 88 rpm): the engine goes over its rating
-    (the cost and the overload integral count it) until the limiter lets the shaft sag, and it settles on the
-    limiter's envelope, load = Q_max(n) / Q_rated at the shaft speed it sagged to, below the rpm set: the thruster's
-    power comes out of the propeller's. The same ship with the thruster idle stays at its balance, under rated."""
+    ahead. Each step the engine load exceeds the propeller's torque ratio by the PTO's torque, P / (0.89 2 pi n), P
+    the motor power at the thrust delivered. The demand, 0.88 at the trawling point plus 0.38 for the thruster, is
+    above the torque limiter (1.1 at 88 rpm), so the power management gives the thruster only the spare torque less
+    the 5 % it leaves the governor: the engine settles at 1.1 - 0.05 = 1.05, over its rating (the cost and the
+    overload integral count it, 0.05 s per s), the governor holds the rpm, and the thruster delivers less than its
+    set thrust. The same ship with the
+    thruster idle stays at its balance, under rated."""
     calm = scenario(tmp_path, "calm", "")
     runs = {}
     for ahead in (0.0, 1.0):
@@ -173,18 +184,22 @@ def test_full_thrust_ahead_is_charged_to_the_engine_and_the_overload_signal_sees
             step = core.step(action)
             i = step.info
             n = core.state[0, IDX["n"]]
-            p = P_THRUSTER * (core.state[0, IDX["thrust"]] / core.model.max_thrust) ** 1.5
-            assert i["thruster_power_kw"][0] == pytest.approx(p / 1e3, rel=1e-9)
-            share = min(p / (EFFICIENCY * 2 * math.pi * n), PTO_CAPACITY / (2 * math.pi * 100 / 60)) / Q_RATED
+            p = i["thruster_power_kw"][0] * 1e3
+            share = p / (EFFICIENCY * 2 * math.pi * n) / Q_RATED
             assert i["engine_load_ratio"][0] - i["shaft_torque_ratio"][0] == pytest.approx(share, rel=1e-9, abs=1e-12)
+            # the PTO never takes the engine past its limiter less the governor's reserve
+            assert i["engine_load_ratio"][0] <= max(envelope(n / (100.0 / 60.0)) - 0.05, i["shaft_torque_ratio"][0]) + 1e-9
             cost += float(i["cost"][0])
         runs[ahead] = dict(load=i["engine_load_ratio"][0], cost=cost, integral=i["overload_integral_s"][0],
-                           timer=i["overload_time_s"][0], n=n, n_ref=core.state[0, IDX["n_ref"]])
+                           timer=i["overload_time_s"][0], n=n, n_ref=core.state[0, IDX["n_ref"]],
+                           power=i["thruster_power_kw"][0], thrust=core.state[0, IDX["thrust"]])
     idle, full = runs[0.0], runs[1.0]
     assert idle["load"] < 0.95 and idle["cost"] == 0.0 and idle["integral"] == 0.0
-    assert full["cost"] > 0.0 and full["integral"] > 0.0 and full["timer"] == pytest.approx(full["cost"], abs=1e-9)
-    assert full["n"] < full["n_ref"] - 0.02  # sagged below the set point
-    assert full["load"] == pytest.approx(envelope(full["n"] / (100.0 / 60.0)), rel=1e-3)
+    assert full["load"] == pytest.approx(envelope(full["n"] / (100.0 / 60.0)) - 0.05, rel=1e-3) and full["load"] > 1.0
+    assert full["cost"] > 100.0 and full["timer"] == pytest.approx(full["cost"], abs=1e-9)
+    assert 0.0 < full["integral"] <= 0.05 * full["cost"] + 1e-9  # L - 1 <= 0.05 under the limiter less the reserve
+    assert abs(full["n"] - full["n_ref"]) < 0.5 / 60.0  # the governor holds the rpm: the PTO takes only the spare
+    assert 0.0 < full["power"] < P_THRUSTER / 1e3 * (full["thrust"] / core.model.max_thrust) ** 1.5  # less than set
 
 
 def test_the_overload_integral_integrates_the_excess_over_rated():
@@ -205,3 +220,17 @@ def test_the_overload_integral_integrates_the_excess_over_rated():
     assert load > 1.0  # 100 rpm at a standstill: 124 % of rated (physics.md section 4)
     assert float(np.ravel(d["overload_excess"])[0]) == pytest.approx(load - 1.0, rel=1e-12)
     assert float(np.ravel(d["overload_time"])[0]) == 1.0
+
+
+def test_the_shield_leaves_the_propeller_what_the_pto_leaves():
+    """The rpm shield's budget for the propeller is 1 - margin - p, p the PTO's share of the engine load: with p = 0.2
+    and a 5 % margin it allows the rate a 25 % margin allows without a PTO; with p above 1 - margin, no rate at all."""
+    from agents.shield import RpmShield
+
+    m = load_model("trawler")
+    n, q = np.array([88.0 / 60.0, 95.0 / 60.0]), np.array([0.88, 0.97])
+    with_pto = RpmShield(m, 88.0 / 60.0, 0.2, margin=0.05).feasible_rate(n, q, np.array([0.2, 0.2]))
+    wider = RpmShield(m, 88.0 / 60.0, 0.2, margin=0.25).feasible_rate(n, q)
+    np.testing.assert_allclose(with_pto, wider, rtol=1e-12)
+    assert (with_pto < n).all()  # 0.88 and 0.97 of the propeller do not fit into 0.75
+    assert RpmShield(m, 88.0 / 60.0, 0.2, margin=0.05).feasible_rate(n, q, np.array([0.96, 0.96])).tolist() == [0.0, 0.0]

@@ -4,7 +4,7 @@ Run folder (``out``):
 
     config.yaml        the resolved training config (every key, defaults filled in)
     command.txt        the exact command line; git.txt the revision (and whether the tree had changes)
-    spaces.json        observation and action names and shapes the policy was trained for
+    spaces.json        observation and action names and shapes the policy was trained for, and its task
     model.zip          the final model; vecnormalize.pkl its normaliser (observation statistics)
     best/              model.zip + vecnormalize.pkl of the best validation result
     curves.csv         training curves (agents.training.callbacks.CURVE_COLUMNS), eval.csv validation rows
@@ -118,7 +118,8 @@ def write_run_header(out: Path, cfg: AnyConfig, command: str, env_cfg: EnvConfig
     (out / "command.txt").write_text(command + "\n")
     (out / "git.txt").write_text(json.dumps(git_revision(), indent=1) + "\n")
     spaces = {"observation_names": list(observations.NAMES), "action_names": list(act_names),
-              "observation_clip": env_cfg.observation.clip, "env_config": env_cfg.name}
+              "observation_clip": env_cfg.observation.clip, "env_config": env_cfg.name,
+              "task": env_cfg.task.model_dump(mode="json")}
     (out / "spaces.json").write_text(json.dumps(spaces, indent=1) + "\n")
 
 

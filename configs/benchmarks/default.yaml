@@ -1,19 +1,16 @@
-# The default comparison (issue 10): the straight 800 m trawl line at 3 kn through the water with the 40 t
-# trawl, in BF 6-9 (configs/scenarios/bf6..bf9: gusty NPD wind, waves, 0.75 m/s current), wind, waves and
-# current combined from four sets of directions including the starboard beam, two seeds each (initial offset
-# and heading, gusts): 32 episodes per controller, the same for every controller. Directions are where the
-# weather comes FROM, degrees clockwise from north, the track running north (course 0).
+# The default comparison (issue 17 item 6): a trawler's day. The gear (the net) is the task: its cross-track and its
+# speed through the water, on hauls of three warp lengths (the gear answers a move of the ship over about one,
+# 500 m / 1.54 m/s = 5 min), with a 60 deg turn each way, weather from both sides, waves 30 deg off the wind. Three
+# conditions (one vector env holds one track; agents/suite.py), one table:
+#   haul             the straight 1,500 m line, BF 6-9, weather on the port bow and the starboard quarter
+#   turn_starboard   900 m, 60 deg to starboard, 700 m; BF 7 and 9, weather on the port beam
+#   turn_port        900 m, 60 deg to port, 700 m; BF 7 and 9, weather on the starboard bow
+# Directions are where the weather comes FROM, degrees clockwise from north, the first leg running north. One seed
+# (initial offset and heading, gusts): 12 episodes per controller, the same for every controller (paired), so the
+# main job stays near 10 minutes on 2 cores; the table's 95 % intervals say what one seed per case buys.
 name: default
-description: Straight trawl line, BF 6-9, wind/waves/current from ahead, the beam, the quarter and crossed; 2 seeds
-env: trackkeeping
-scenarios: [bf6, bf7, bf8, bf9]
-directions:
-  head: {wind_deg: 0, waves_deg: 0, current_deg: 0}            # everything against the tow
-  beam: {wind_deg: 90, waves_deg: 90, current_deg: 90}         # everything from the starboard beam (paper 004 Fig 17)
-  quarter: {wind_deg: 135, waves_deg: 135, current_deg: 135}   # from the starboard quarter (the capability polar's hardest)
-  crossed: {wind_deg: 270, waves_deg: 270, current_deg: 45}    # wind and waves from port, current from the starboard bow
-seeds: [0, 1]
-duration_s: null      # the environment's per-episode time limit (the track at 0.75 x 3 kn through the water)
-settle_s: 60          # metrics after the first minute
-steady_s: 300         # and the steady RMS cross-track after the start transient (agents/metrics.py)
-max_batch: 64
+description: "A trawler's day: the gear's track at the trawl speed on 1,500 m hauls and 60 deg turns both ways, BF 6-9"
+parts:
+  - day/haul
+  - day/turn_starboard
+  - day/turn_port

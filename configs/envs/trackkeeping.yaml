@@ -3,13 +3,13 @@
 # waves, 0.75 m/s current), wind, waves and current from random directions each episode.
 # Every key not given takes its default (envs/config.py); this file shows the main ones.
 name: trackkeeping
-description: Straight 800 m trawl line, BF 6-9, random directions
+description: Straight 1500 m trawl line (3 warp lengths), BF 6-9, random directions
 weather:
   scenarios: [bf6, bf7, bf8, bf9]
   random_directions: true
   wave_spread_deg: 30        # waves from the wind direction +- 30 deg
   gust_components: 200       # harmonics per ship (ship.gusts default)
-track: {kind: straight, length_m: 800, course_deg: 0}
+track: {kind: straight, length_m: 1500, course_deg: 0}  # 3 warp lengths: the gear answers over one (issue 17)
 corridor_half_width_lpp: 2.0 # terminate beyond 2 L (157 m) off the track
 # time_limit_s not set: per episode, the time of 800 m at (1 - speed_margin) x 3 kn = 2.25 kn through the water in
 # the episode's current (423-1964 s with 0.75 m/s); success: |e| <= 25 m at the end, on time, never out of the corridor

@@ -97,7 +97,7 @@ thruster:
     source: pto            # the engine carries the thruster: its load = propeller + PTO torque
     capacity_kw: 1500.0    # ASSUMED: PTO sized above the thruster's full demand (1200 / 0.89 = 1348 kW)
     efficiency: 0.89       # ASSUMED: generator 0.96 x frequency converter 0.97 x thruster motor 0.955
-    shed_rpm: 3.0          # ASSUMED: the PMS sheds the thruster linearly over the engine's first 3 rpm below its set point
+    engine_reserve: 0.05   # ASSUMED: the PMS leaves 5 % of the engine's rated torque to its governor
 trawl:                     # ship/trawl.py; physics.md s7 (a pull with a direction, from a stern towing point)
   model: towed_gear        # ASSUMED: a gear with mass towed through the water on an elastic warp (issue 9 items 1-2);
                            # 'taut' (massless gear, taut warp: the MPC's smooth form) and 'constant_pull' [P] selectable
