@@ -106,7 +106,7 @@ class GearSpec(Frozen):
 
     offset_time_constant_s: Positive = 300.0
     rate_time_constant_s: Positive = 30.0
-    gain: NonNegative = 1.0  # k: the gear's own error added to the line the ship steers by (e + o + k e_g)
+    gain: NonNegative = 2.0  # k: the gear's own error added to the line the ship steers by (e + o + k e_g)
 
 
 class AutopilotParams(Frozen):
@@ -188,9 +188,12 @@ class Autopilot(Controller):
         turning = (np.abs(m["next_turn"]) > 1e-6) & (m["waypoint_distance"] < self.p.guidance.turn_advance_m)
         self.since_turn = np.where(turning, 0.0, self.since_turn + dt)
         measured = e_gear + tau * self.gear_rate - e_ship
-        gain = np.where(first, 1.0, min(dt / g.offset_time_constant_s, 1.0))
-        same_leg = first | (self.since_turn > tau)
+        gain = min(dt / g.offset_time_constant_s, 1.0)
+        same_leg = self.since_turn > tau
         self.gear_offset = np.where(same_leg, self.gear_offset + gain * (measured - self.gear_offset), self.gear_offset)
+        # engaging (bumpless): the first line steered by is the gear's own cross-track, as the ship's would be on the
+        # ship's task; the offset estimate then runs from there
+        self.gear_offset = np.where(first, e_gear - e_ship - g.gain * e_gear, self.gear_offset)
         return e_ship + self.gear_offset + g.gain * e_gear
 
     # ------------------------------------------------------------------ the loops

@@ -1,12 +1,14 @@
 """Does the environment's return rank controllers the way a skipper would? (issue 9 item 4)
 
-    python -m agents.reward_ordering                     # the default benchmark suite, the four scripted controllers
+    python -m agents.reward_ordering                     # the default suite's hauls, the four scripted controllers
     python -m agents.reward_ordering --suite smoke --json
 
 Runs the scripted controllers (configs/agents: ``zero``, ``autopilot_sloppy``, ``autopilot_rudder_only``,
 ``autopilot``) over a benchmark suite (agents.suite; the same episodes for every controller) with the
 benchmark runner, and compares the return of each episode with its errors (agents.metrics, after the
-suite's settling time): the RMS cross-track error and the RMS error of the speed through the water.
+suite's settling time): the RMS cross-track error of the task (the gear's) and the RMS error of the trawl speed (the
+gear's speed through the water), the reward's own definitions (issue 17). The default suite is the default
+benchmark's straight hauls (configs/benchmarks/day/haul.yaml: one env config, as this check needs).
 
 A skipper's order: a controller that is both closer to the line and closer to the trawling speed is the
 better one, and leaving the corridor is the worst: the errors are taken over the whole time the episode was
@@ -48,11 +50,11 @@ def time_limits(suite: Suite) -> np.ndarray:
 
 
 def errors(result: EpisodeResult, limit_s: float, settle_s: float, speed: float, corridor: float) -> dict[str, float]:
-    """RMS cross-track (m) and speed-through-water (m/s) errors after ``settle_s`` over the episode's time limit,
+    """RMS cross-track (m, the task's) and trawl-speed (m/s) errors after ``settle_s`` over the episode's time limit,
     the steps after a corridor exit counted at |e| = corridor and a standstill (module docstring)."""
     tr = result.trajectory
     window = tr.time_s >= settle_s
-    e2, du2 = np.square(tr.cross_track_m[window]), np.square(tr.speed_through_water_m_s[window] - speed)
+    e2, du2 = np.square(tr.cross_track_m[window]), np.square(tr.trawl_speed_m_s[window] - speed)
     missing = 0
     if result.metrics["corridor_exit"] > 0:
         last = float(tr.time_s[-1]) if tr.time_s.size else 0.0
@@ -149,7 +151,7 @@ def markdown(rows: dict[str, dict[str, float]], pairs: dict[str, Any], strict: d
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     p = argparse.ArgumentParser(prog="python -m agents.reward_ordering", description=__doc__.split("\n\n")[0])
-    p.add_argument("--suite", default="default", help="benchmark suite name (configs/benchmarks) or YAML path")
+    p.add_argument("--suite", default="day/haul", help="benchmark suite name (configs/benchmarks) or YAML path")
     p.add_argument("--controllers", default=",".join(CONTROLLERS), help="comma-separated controller names")
     p.add_argument("--json", action="store_true", help="print JSON instead of the Markdown table")
     args = p.parse_args(argv)

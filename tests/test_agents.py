@@ -79,7 +79,11 @@ def test_context_decodes_the_observation_by_name(venv, ctx):
     info = reset_instruments(venv)
     m = ctx.decode(obs)
     # the decoded observation agrees with the instruments the env reports in SI (float32 observation: ~1e-6 relative)
-    np.testing.assert_allclose(m["cross_track"], info["cross_track_m"], atol=1e-3)
+    np.testing.assert_allclose(m["cross_track"], info["ship_cross_track_m"], atol=1e-3)  # the ship's, on its leg
+    np.testing.assert_allclose(m["gear_cross_track"], info["gear_cross_track_m"], atol=1e-3)
+    np.testing.assert_allclose(info["cross_track_m"], info["gear_cross_track_m"])  # the task's is the gear's
+    np.testing.assert_allclose(m["trawl_speed"], info["trawl_speed_m_s"], atol=1e-5)
+    np.testing.assert_allclose(m["engine_load"], info["engine_load_ratio"], atol=1e-5)
     np.testing.assert_allclose(m["speed_through_water"], info["speed_through_water_m_s"], atol=1e-5)
     np.testing.assert_allclose(m["shaft_torque"], info["shaft_torque_ratio"], atol=1e-5)
     assert (ctx.obs_dim, ctx.act_dim, ctx.has_thruster) == (obs.shape[1], 4, True)
@@ -160,19 +164,21 @@ def _rollout(venv, controller, steps: int, seed: int = 0, options=None):
 
 
 def test_autopilot_holds_a_straight_line_in_calm_water(tmp_path):
-    """Issue 10 must-show: calm water, 5 m and 5 deg initial spread: RMS cross-track after the first minute under 1 m
-    for every ship (measured 0.45 m at most; max |e| after 180 s 0.6 m), where the zero action drifts 8-36 m off (so
-    the test can fail)."""
+    """Issue 10 must-show, on the gear's track (issue 17): calm water, the gear started up to 5 m off the line and the
+    ship 5 deg off its course: the gear answers the ship over about a warp length (500 m / 1.54 m/s = 5.4 min), so
+    after 12 minutes (two answer times and a bit) its RMS cross-track is under 1 m for every ship, where the zero
+    action drifts it 5 m and more
+    off (so the test can fail)."""
     (tmp_path / "calm.yaml").write_text(yaml.safe_dump(CALM))
     config = {"weather": {"scenarios": [str(tmp_path / "calm.yaml")]}, "initial": {"cross_track_m": 5.0, "heading_deg": 5.0},
-              "time_limit_s": 500}
+              "time_limit_s": 1000, "track": {"kind": "straight", "length_m": 2000.0}}
     venv = TrackKeepingVectorEnv(8, config=config)
     ctx = ControllerContext.from_env(venv)
     rms = {}
     for name in ("autopilot", "zero"):
-        _, rows = _rollout(venv, make(name, ctx), 480)
-        assert rows["e"].shape[0] == 480  # nobody left the corridor or finished early
-        rms[name] = np.sqrt(np.mean(rows["e"][60:] ** 2, axis=0))
+        _, rows = _rollout(venv, make(name, ctx), 960)
+        assert rows["e"].shape[0] == 960  # nobody left the corridor or finished early
+        rms[name] = np.sqrt(np.mean(rows["e"][720:] ** 2, axis=0))
     assert np.all(rms["autopilot"] < 1.0), rms["autopilot"]
     assert np.all(rms["zero"] > 5.0), rms["zero"]
 

@@ -102,9 +102,14 @@ def test_suite_expands_to_paired_episodes():
     assert suite.cases == ["bf6/beam", "bf8/beam"]
     assert [e.beaufort for e in suite.episodes] == [6, 6, 8, 8]
     assert suite.episodes[0].weather == {"scenario": "bf6", "wind_from_deg": 90.0, "wave_from_deg": 90.0, "current_from_deg": 90.0}
-    default = load_suite("default")
+    default = load_suite("default")  # a trawler's day (issue 17 item 6)
     assert sorted({e.beaufort for e in default.episodes}) == [6, 7, 8, 9]
-    assert "beam" in {e.direction for e in default.episodes}
+    assert default.conditions == ["haul", "turn_starboard", "turn_port"]
+    weather = [e.weather for e in default.episodes]
+    east = [math.sin(math.radians(w["wind_from_deg"])) for w in weather]
+    assert min(east) < -0.4 and max(east) > 0.4  # weather from both sides
+    off = [abs((w["wave_from_deg"] - w["wind_from_deg"] + 180.0) % 360.0 - 180.0) for w in weather]
+    assert all(d == pytest.approx(30.0) for d in off)  # the waves 30 deg off the wind
 
 
 @pytest.mark.parametrize("change, key", [

@@ -139,15 +139,18 @@ def test_title_names_the_ship_time_and_beaufort(tmp_path):
 
 
 def test_fixed_view_holds_the_track_corridor_and_a_warp_around_it(drawn):
-    """Straight 800 m north: east range 0 +- (157.2 + 1.1 x 500), north -707.2 .. 1507.2; the view is that square."""
+    """Straight 1,500 m north (the default task): east range 0 +- (157.2 + 1.1 x 500), north -707.2 .. 2207.2; the view
+    is that square."""
     r, core, _ = drawn
+    length = 1500.0
+    assert core.track.total_length == length
     margin = core.corridor + 1.1 * core.model.trawl.warp_length
-    half = 0.5 * max(2 * margin, 800.0 + 2 * margin)
+    half = 0.5 * max(2 * margin, length + 2 * margin)
     assert r.ax.get_xlim() == pytest.approx((-half, half))
-    assert r.ax.get_ylim() == pytest.approx((400.0 - half, 400.0 + half))
+    assert r.ax.get_ylim() == pytest.approx((0.5 * length - half, 0.5 * length + half))
     (a_port, b_port), (a_stbd, b_stbd) = r.corridor_edges
     np.testing.assert_allclose(a_stbd, [[0.0, core.corridor]], atol=1e-9)  # (north, east): the starboard edge east
-    np.testing.assert_allclose(b_port, [[800.0, -core.corridor]], atol=1e-9)
+    np.testing.assert_allclose(b_port, [[length, -core.corridor]], atol=1e-9)
 
 
 def test_paper_pull_is_an_arrow_astern_and_frames_differ_between_ships():

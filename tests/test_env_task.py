@@ -209,7 +209,7 @@ def test_is_success_in_the_vector_env_and_across_autoreset():
 
 # ------------------------------------------------------------------------------------------- ordering
 def test_reward_orders_the_scripted_controllers_on_the_default_suite():
-    """agents.reward_ordering on the default suite (whole episodes, 10 s here): no controller with both mean errors
+    """agents.reward_ordering on the default suite's hauls (whole episodes, 10 s here): no controller with both mean errors
     lower has a lower mean return, and in at least 90 % of the episode pairs where one controller has both errors
     lower its return is higher. Not on the smoke suite: its 90 s are too short from a settled start, where steering
     back to the line costs progress for a minute before it pays (BF 8 beam, seed 1: the autopilot 6.2 m RMS against
@@ -218,7 +218,7 @@ def test_reward_orders_the_scripted_controllers_on_the_default_suite():
     from agents.runner import run_controller
     from agents.suite import load_suite
 
-    suite = load_suite("default")
+    suite = load_suite("day/haul")
     limits = time_limits(suite)
     core = TrackKeepingVectorEnv(1, config=suite.env_config).core
     per = {name: episode_rows(run_controller(name, suite, one_ship_calls=0), limits, suite, core.speed, core.corridor) for name in CONTROLLERS}

@@ -15,4 +15,4 @@ params:
   heading: {kp: 2.0, ki: 0.15, kd: 20.0, rudder_limit_deg: 35.0, integral_limit_deg: 20.0}
   speed: {enabled: true, kp_rpm_per_m_s: 10.0, ki_rpm_per_m: 0.2, torque_limit: 0.95, integral_limit_rpm: 12.0}
   thruster: {enabled: true, lateral_gain_per_m: 0.02, rate_gain_per_m_s: 0.5, deadband_m: 1.0, ramp_m: 5.0,
-             yaw_gain: 1.0, ahead_gain_per_m_s: 0.0, max_fraction: 1.0}
+             yaw_gain: 1.0, ahead_gain_per_m_s: 1.0, max_fraction: 1.0}

@@ -1,5 +1,6 @@
 # trawlgym/TrackKeeping-BF8-v0: the default task (trackkeeping.yaml) in Beaufort 8 only
 # (configs/scenarios/bf8.yaml: gusty wind, waves, 0.75 m/s current), random directions each episode.
 name: trackkeeping_bf8
-description: Straight 800 m trawl line, BF 8, random directions
+description: Straight 1500 m trawl line (3 warp lengths), BF 8, random directions
 weather: {scenarios: [bf8], random_directions: true}
+track: {kind: straight, length_m: 1500, course_deg: 0}  # the default task's (trackkeeping.yaml)
