@@ -7,8 +7,9 @@
                            treatment: with the current as a load only, the hydrodynamics see u, v)
     apparent_wind_speed    m/s        } ship.wind.relative_wind of the true wind and the ship's ground velocity
     apparent_wind_angle    rad        } (direction it comes from in body axes: 0 ahead, +pi/2 starboard)
-    thruster_power_ratio   P / P_rated of the azimuth thruster motor (-), 0 without a thruster
-    thruster_power_kw      the thruster motor's power P (kW), 0 without a thruster
+    thruster_power_ratio   P / P_rated of the azimuth thruster motor (-) at the thrust it delivers, 0 without a thruster
+    thruster_power_kw      the thruster motor's power P (kW) at the thrust it delivers (below the set thrust where
+                           the PTO's power management caps it, ship.thruster), 0 without a thruster
     supply_load_ratio      the thruster's power drawn over its supply's capacity (-): the generator load where
                            generator sets feed it (ship.thruster), 0 without a thruster or a supply
     trawl_speed            the gear's speed through the water (m/s, ShipModel.trawl_speed: the trawl's flow sensor)
@@ -34,6 +35,7 @@ def instrument_signals(xp, model: ShipModel, s: dict, env: dict) -> dict:
     f = model.forces(xp, s, env)
     zero = 0.0 * s["u"]
     thruster = model.thruster
+    delivered = f["thruster_thrust"] if "thruster_thrust" in f else s["thrust"]  # what the supply's power pays for
     speed, angle = relative_wind(xp, env["wind_speed"], env["wind_from"], s["psi"], s["u"], s["v"])
     return {
         "shaft_torque_ratio": propeller_torque_ratio(model, f, s["u"]),
@@ -42,8 +44,8 @@ def instrument_signals(xp, model: ShipModel, s: dict, env: dict) -> dict:
         "v_water": f["vr"] + zero,
         "apparent_wind_speed": speed,
         "apparent_wind_angle": angle,
-        "thruster_power_ratio": power_ratio(xp, model, s["thrust"]),
-        "thruster_power_kw": (thruster.motor_power(xp, s["thrust"]) * 1e-3 if thruster is not None else zero),
-        "supply_load_ratio": (thruster.supply_load_ratio(xp, s["thrust"]) if thruster is not None else zero),
+        "thruster_power_ratio": power_ratio(xp, model, delivered),
+        "thruster_power_kw": (thruster.motor_power(xp, delivered) * 1e-3 if thruster is not None else zero),
+        "supply_load_ratio": (thruster.supply_load_ratio(xp, delivered) if thruster is not None else zero),
         "trawl_speed": model.trawl_speed(xp, s, env, f) + zero,
     }
