@@ -79,14 +79,15 @@ def test_longest_time_bounds_every_direction():
 
 # ------------------------------------------------------------------------------------------- time limit
 def test_time_limit_follows_the_track_in_a_head_current():
-    """Straight 800 m with a 0.75 m/s head current: ceil(800 / (V_min - 0.75)) = 1964 s (not the 600 s of today);
-    from the beam: ceil(800 / sqrt(V_min^2 - 0.75^2)); spec.max_episode_steps is the head-current bound."""
+    """Straight 1,500 m (the presets' line since issue 17) with a 0.75 m/s head current: ceil(1500 / (V_min - 0.75))
+    = 3681 s (not the 600 s of the first release); from the beam: ceil(1500 / sqrt(V_min^2 - 0.75^2));
+    spec.max_episode_steps is the head-current bound."""
     env = gym.make("trawlgym/TrackKeeping-BF6-v0")
     _, info = env.reset(seed=0, options={"weather": HEAD})
-    assert info["time_limit_s"] == math.ceil(800.0 / (VMIN - C)) == 1964
+    assert info["time_limit_s"] == math.ceil(1500.0 / (VMIN - C)) == 3681
     _, info = env.reset(seed=0, options={"weather": {"current_from_deg": 90.0}})
-    assert info["time_limit_s"] == math.ceil(800.0 / math.sqrt(VMIN * VMIN - C * C))
-    assert env.spec.max_episode_steps == math.ceil(800.0 / (VMIN - C))
+    assert info["time_limit_s"] == math.ceil(1500.0 / math.sqrt(VMIN * VMIN - C * C))
+    assert env.spec.max_episode_steps == math.ceil(1500.0 / (VMIN - C))
 
 
 @pytest.mark.parametrize("env_id", ["trawlgym/TrackKeeping-BF9-v0", "trawlgym/TrackKeeping-HaulTurn-v0"])
@@ -134,12 +135,12 @@ def run_episode(env: TrackKeepingEnv, action, options=None, seed: int = 0) -> di
 
 def test_a_head_current_does_not_time_out_a_ship_holding_the_line():
     """BF 6 with wind, waves and the 0.75 m/s current from ahead: the ship at the trawling rpm (zero action, started
-    on the line) makes about 3 kn through the water and 0.8 m/s over ground; it finishes the 800 m (1010 s at the
-    schedule's pace) within the limit and on the line: a success. Today's 600 s limit cut it off at 480 m."""
+    on the line) makes about 3 kn through the water and 0.8 m/s over ground; it finishes the 1,500 m (1,894 s at the
+    schedule's pace) within the limit and on the line: a success. The first release's 600 s limit cut it off at 480 m."""
     env = TrackKeepingEnv(preset="trackkeeping_bf6", **STILL)
     ep = run_episode(env, [0, 0, 0, 0], {"weather": HEAD})
     assert ep["terminated"] and ep["info"]["track_end"] and not ep["info"]["corridor_exit"]
-    assert 800.0 / (V - C) < ep["steps"] <= math.ceil(800.0 / (VMIN - C))
+    assert 1500.0 / (V - C) < ep["steps"] <= math.ceil(1500.0 / (VMIN - C))
     assert ep["info"]["is_success"]
 
 
