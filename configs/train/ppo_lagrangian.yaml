@@ -14,7 +14,9 @@ timesteps: 10000000
 seed: 0
 torch_threads: 1
 policy: {net_arch: [64, 64], activation: tanh, log_std_init: -0.5}
-hyperparameters: {learning_rate: 3.0e-4, n_steps: 256, batch_size: 4096, n_epochs: 10, gamma: 0.99, gae_lambda: 0.95,
+# gamma 0.998 (issue 17): the gear answers a move of the ship over about 350 s; 0.99 sees 100 s ahead, too short to
+# credit a steering action with the gear's answer (retrained with 0.99: 65 m RMS, 6 % success at 2 M steps)
+hyperparameters: {learning_rate: 3.0e-4, n_steps: 256, batch_size: 4096, n_epochs: 10, gamma: 0.998, gae_lambda: 0.95,
                   clip_range: 0.2, ent_coef: 0.0, vf_coef: 0.5, max_grad_norm: 0.5}
 normalize: {observations: true, rewards: true}
 constraint: {method: pid_lagrangian, cost_limit: 2.0, lambda_init: 0.5, kp: 0.05, ki: 0.005, kd: 0.0, ema: 0.5,

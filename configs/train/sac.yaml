@@ -16,7 +16,9 @@ wall_limit_s: 1200           # the 20-minute training budget: stops there (summa
 seed: 0
 torch_threads: 1
 policy: {net_arch: [128, 128], activation: relu}
+# gamma 0.998 (issue 17): the gear answers a move of the ship over about 350 s; 0.99 sees 100 s ahead, too short to
+# credit a steering action with the gear's answer (retrained with 0.99: 65 m RMS, 6 % success at 2 M steps)
 hyperparameters: {learning_rate: 3.0e-4, buffer_size: 1000000, learning_starts: 20000, batch_size: 256, tau: 0.005,
-                  gamma: 0.99, train_freq: 1, gradient_steps: 4, ent_coef: auto}
+                  gamma: 0.998, train_freq: 1, gradient_steps: 4, ent_coef: auto}
 normalize: {observations: true, rewards: true}
 evaluation: {episodes: 32, first_seed: 900000, every_steps: 250000, settle_s: 60}

@@ -14,8 +14,10 @@ wall_limit_s: 1200           # the 20-minute training budget: stops there (summa
 seed: 0
 torch_threads: 1
 policy: {net_arch: [128, 128], activation: relu}
+# gamma 0.998 (issue 17): the gear answers a move of the ship over about 350 s; 0.99 sees 100 s ahead, too short to
+# credit a steering action with the gear's answer (retrained with 0.99: 65 m RMS, 6 % success at 2 M steps)
 hyperparameters: {learning_rate: 1.0e-3, buffer_size: 1000000, learning_starts: 10000, batch_size: 256, tau: 0.005,
-                  gamma: 0.99, train_freq: 1, gradient_steps: 2, policy_delay: 2, target_policy_noise: 0.2,
+                  gamma: 0.998, train_freq: 1, gradient_steps: 2, policy_delay: 2, target_policy_noise: 0.2,
                   target_noise_clip: 0.5, action_noise_std: 0.1}
 normalize: {observations: true, rewards: true}
 evaluation: {episodes: 32, first_seed: 900000, every_steps: 100000, settle_s: 60}

@@ -14,7 +14,7 @@ env:
       - 2
 n_envs: 64
 timesteps: 10000000
-wall_limit_s: null
+wall_limit_s: 1500.0
 seed: 0
 torch_threads: 1
 description: PPO behind the torque shield (margin 5 %)
@@ -43,7 +43,7 @@ hyperparameters:
   n_steps: 256
   batch_size: 4096
   n_epochs: 10
-  gamma: 0.99
+  gamma: 0.998
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
