@@ -129,7 +129,6 @@ def _run_batch(loaded: LoadedSpec, suite: Suite, batch: Sequence[Episode], run: 
     exited = np.zeros(n, dtype=bool)
     clipped = np.zeros(n, dtype=np.int64)
     rec = _Recorder(n)
-    gear_segment = np.zeros(n, dtype=np.intp)  # the track segment the gear is on (it passes waypoints after the ship)
     limit = core.max_episode_steps + 2
     for _ in range(limit):
         t0 = time.perf_counter()
@@ -149,12 +148,11 @@ def _run_batch(loaded: LoadedSpec, suite: Suite, batch: Sequence[Episode], run: 
         state = core.state
         frame = ctx.track.frame(core.segment, state[:, IDX["x"]], state[:, IDX["y"]])
         gear_n, gear_e = state[:, IDX["gear_x"]], state[:, IDX["gear_y"]]
-        gear_segment = ctx.track.advance(gear_segment, gear_n, gear_e)
         rec.add(alive, {
             **{key: step_info[key] for key in rec.FROM_STEP_INFO}, "reward": reward, "decision_s": decision,
             "rudder_rad": state[:, IDX["delta"]], "north_m": state[:, IDX["x"]], "east_m": state[:, IDX["y"]],
             "along_m": frame["along"], "gear_north_m": gear_n, "gear_east_m": gear_e,
-            "gear_along_m": ctx.track.frame(gear_segment, gear_n, gear_e)["along"]})
+            "gear_along_m": ctx.track.frame(core.gear_segment, gear_n, gear_e)["along"]})  # the gear on its own leg
         ended = alive & (terminated | truncated)
         if ended.any():
             success[ended] = np.asarray(step_info["is_success"])[ended]

@@ -64,9 +64,9 @@ def outputs(xp, model: ShipModel, x: dict, c: dict, env: dict) -> dict:
     task = {k: g * gear_frame[k] + (1.0 - g) * frame[k] for k in ("cross_track", "along_local", "along", "finished")}
     task_segment = {n: g * gear_segment[n] + (1.0 - g) * ship_segment[n] for n in ("cos", "sin")}
     heading_error = wrap_angle(xp, s["psi"] - frame["course"])
-    tow = model.trawl.x_tow if model.trawl is not None else 0.0
     cos_psi, sin_psi = xp.cos(s["psi"]), xp.sin(s["psi"])
-    dn, de = s["gear_x"] - (s["x"] + tow * cos_psi), s["gear_y"] - (s["y"] + tow * sin_psi)
+    tow_n, tow_e = model.trawl.tow_point(xp, s["x"], s["y"], s["psi"]) if model.trawl is not None else (s["x"], s["y"])
+    dn, de = s["gear_x"] - tow_n, s["gear_y"] - tow_e
     gear_body = (dn * cos_psi + de * sin_psi, -dn * sin_psi + de * cos_psi)
     obs = observations.columns(xp, s, sig, frame, gear_frame, gear_body, task["along"] - x["along_plan"], heading_error, c)
     # the corridor: within the half-width of the track, and not more than the half-width back past its start

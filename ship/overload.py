@@ -61,27 +61,33 @@ def power_ratio(xp, model, thrust):
     return model.thruster.power_ratio(xp, thrust) if model.thruster is not None else 0.0 * thrust
 
 
-def _ratio(kind, model, state: np.ndarray, env: np.ndarray) -> np.ndarray:
-    f = model.forces(numpy_ops, {n: state[:, i] for i, n in enumerate(STATE)}, {n: env[:, i] for i, n in enumerate(ENVIRONMENT)})
-    return np.broadcast_to(kind(model, f, state[:, IDX["u"]]), state.shape[:1]).copy()
+def _forces(model, state: np.ndarray, env: np.ndarray) -> dict:
+    return model.forces(numpy_ops, {n: state[:, i] for i, n in enumerate(STATE)}, {n: env[:, i] for i, n in enumerate(ENVIRONMENT)})
+
+
+def _per_ship(value, state: np.ndarray) -> np.ndarray:
+    return np.broadcast_to(value, state.shape[:1]).copy()
 
 
 def shaft_torque_ratio(model, state: np.ndarray, env: np.ndarray) -> np.ndarray:
     """Q_prop / Q_rated for each row (N,) of a state batch or a history (numpy); ``env`` of the same rows."""
-    return _ratio(propeller_torque_ratio, model, state, env)
+    return _per_ship(propeller_torque_ratio(model, _forces(model, state, env), state[:, IDX["u"]]), state)
 
 
 def engine_load(model, state: np.ndarray, env: np.ndarray) -> np.ndarray:
     """L = (Q_prop + Q_PTO) / Q_rated for each row (N,) of a state batch or a history (numpy)."""
-    return _ratio(engine_load_ratio, model, state, env)
+    return _per_ship(engine_load_ratio(model, _forces(model, state, env), state[:, IDX["u"]]), state)
+
+
+def _delivered_power_ratio(model, forces: dict, state: np.ndarray) -> np.ndarray:
+    thrust = forces["thruster_thrust"] if "thruster_thrust" in forces else state[:, IDX["thrust"]]
+    return _per_ship(power_ratio(numpy_ops, model, thrust), state)
 
 
 def thruster_power_ratio(model, state: np.ndarray, env: np.ndarray) -> np.ndarray:
     """P / P_rated of the thruster motor for each ship (N,) at the thrust it delivers (numpy): below the set thrust
     where a PTO's power management gives it less (ship.thruster)."""
-    f = model.forces(numpy_ops, {n: state[:, i] for i, n in enumerate(STATE)}, {n: env[:, i] for i, n in enumerate(ENVIRONMENT)})
-    thrust = f["thruster_thrust"] if "thruster_thrust" in f else state[:, IDX["thrust"]]
-    return np.broadcast_to(power_ratio(numpy_ops, model, thrust), state.shape[:1]).copy()
+    return _delivered_power_ratio(model, _forces(model, state, env), state)
 
 
 def step_cost(previous: np.ndarray, current: np.ndarray) -> np.ndarray:
@@ -91,7 +97,8 @@ def step_cost(previous: np.ndarray, current: np.ndarray) -> np.ndarray:
 
 def signals(model, state: np.ndarray, env: np.ndarray) -> dict[str, np.ndarray]:
     """All overload signals of a batch, as arrays (N,)."""
-    q = shaft_torque_ratio(model, state, env)
-    load = engine_load(model, state, env)
-    return {"shaft_torque_ratio": q, "engine_load_ratio": load, "thruster_power_ratio": thruster_power_ratio(model, state, env),
+    f, u = _forces(model, state, env), state[:, IDX["u"]]  # the force model once for every signal
+    q = _per_ship(propeller_torque_ratio(model, f, u), state)
+    load = _per_ship(engine_load_ratio(model, f, u), state)
+    return {"shaft_torque_ratio": q, "engine_load_ratio": load, "thruster_power_ratio": _delivered_power_ratio(model, f, state),
             "shaft_over_rated": load > 1.0}
