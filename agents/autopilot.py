@@ -1,18 +1,11 @@
 """The autopilot a trawler has today: LOS guidance (agents.guidance) plus three loops, batched over ships.
 
-What it steers for (the env's ``task``): with the gear as the task's reference (the default) the skipper's rule:
-the gear follows the towing point's track through the water over about a warp length (time constant
-tau = d / V, d the towing point-gear distance, V the trawling speed), so in a cross current c_n it trawls
-d c_n / V down-current of the ship. The guidance therefore steers the ship onto the line offset by that much
-up-current: its cross-track error is e + o, with the offset o = e_g + tau de_g/dt - e (e_g the gear's
-cross-track from the trawl positioning, de_g/dt its rate, e the ship's; for the tractrix of a gear towed
-through the water e_g + tau de_g/dt is where the gear is heading, the towing point's cross-track plus
-d c_n / V), low-pass filtered over ``gear.offset_time_constant_s`` and held from a turn's start until the
-gear has followed round (tau after the ship's last course change), when the ship's and the gear's legs
-differ. It steers midships, not the towing point: the towing point, 39 m aft, swings the other way as the
-bow turns, which closes the loop through the yaw and makes it ring. With the ship as the reference,
-the ship's cross-track error. The speed loop holds the trawl speed (the gear through the water; task.speed
-log: the surge log).
+What it steers for (the env's ``task``): with the gear as the task's reference (the default), the line of
+agents.gear_line (the skipper's rule: the ship steers the line offset up-current by where its gear is heading, so
+that the gear, a warp length behind, trawls the track). It steers midships, not the towing point: the towing point,
+39 m aft, swings the other way as the bow turns, which closes the loop through the yaw and makes it ring. With the
+ship as the reference, the ship's cross-track error. The speed loop holds the trawl speed (the gear through the
+water; task.speed log: the surge log).
 
 Control, from the guidance's desired heading (rad, relative to the track course) and the decoded observation:
 
@@ -55,6 +48,7 @@ from envs.config import Number, NonNegative, Positive
 from ship.configbase import ConfigError, Frozen, parse_mapping
 
 from .base import Controller, ControllerContext
+from .gear_line import GearLine, GearLineSpec
 from .guidance import LOSGuidance, LOSSpec, wrap
 
 
@@ -98,23 +92,12 @@ class ThrusterSpec(Frozen):
     max_fraction: Annotated[Number, Field(gt=0, le=1)] = 1.0
 
 
-class GearSpec(Frozen):
-    """The gear's track (module docstring): the offset estimate's low-pass time constant (s), the time constant of the
-    gear cross-track rate's filter (s), and the gain k of the gear's own cross-track error in the line the ship
-    steers by (e + o + k e_g, -: with o = e_g - e in a steady tow, the line holds when e_g = 0 for any k; k > 0
-    answers a gear error before the slow offset estimate has caught up with it)."""
-
-    offset_time_constant_s: Positive = 300.0
-    rate_time_constant_s: Positive = 30.0
-    gain: NonNegative = 2.0  # k: the gear's own error added to the line the ship steers by (e + o + k e_g)
-
-
 class AutopilotParams(Frozen):
     guidance: LOSSpec = LOSSpec()
     heading: HeadingSpec = HeadingSpec()
     speed: SpeedSpec = SpeedSpec()
     thruster: ThrusterSpec = ThrusterSpec()
-    gear: GearSpec = GearSpec()
+    gear: GearLineSpec = GearLineSpec()
 
 
 class Autopilot(Controller):
@@ -134,6 +117,7 @@ class Autopilot(Controller):
         self.p = p
         self.rudder_limit = limit
         self.guidance = LOSGuidance(p.guidance, model.lpp, context.dt)
+        self.gear_line = GearLine(p.gear, context.dt, context.speed, p.guidance.turn_advance_m)
         self.base_n = units.rpm_to_rps(p.speed.base_rpm if p.speed.base_rpm is not None else model.cfg.approach.rpm)
         task = context.env_config.task
         self.follow_gear = task.reference == "gear"
@@ -147,17 +131,14 @@ class Autopilot(Controller):
         self.guidance.reset(self.n)
         self.heading_int = np.zeros(self.n)
         self.speed_int = np.zeros(self.n)
-        self.gear_offset = np.zeros(self.n)  # m, o of the module docstring
-        self.gear_rate = np.zeros(self.n)  # m/s, filtered de_g/dt
-        self.gear_last = np.zeros(self.n)  # m, the gear's cross-track at the last act
-        self.since_turn = np.full(self.n, np.inf)  # s since the ship's leg last turned under it
+        self.gear_line.reset(self.n)
         self.engaging = np.ones(self.n, dtype=bool)  # the next act is the episode's first: engage bumplessly
 
     def act(self, obs: np.ndarray, info: Mapping[str, np.ndarray]) -> np.ndarray:
         ctx = self.context
         m = ctx.decode(self._check_obs(obs))
         if self.follow_gear:
-            m = dict(m, cross_track=self._gear_line(m))
+            m = dict(m, cross_track=self.gear_line.steering_error(m))
         ref = self.guidance.references(m)
         self.last_references = ref
         if self.engaging.any():
@@ -173,28 +154,6 @@ class Autopilot(Controller):
             actions[:, ctx.action_names.index("thrust_ahead")] = np.minimum(self.p.thruster.ahead_gain_per_m_s * short,
                                                                               self.p.thruster.max_fraction)
         return np.clip(actions, -1.0, 1.0).astype(np.float32)
-
-    def _gear_line(self, m: dict) -> np.ndarray:
-        """The cross-track error (m) the guidance steers the ship by for the gear's track: e_tow + o (module docstring)."""
-        g, dt = self.p.gear, self.context.dt
-        e_gear, e_ship = m["gear_cross_track"], m["cross_track"]
-        first = self.engaging
-        rate = (e_gear - self.gear_last) / dt
-        self.gear_rate = np.where(first, 0.0, self.gear_rate + min(dt / g.rate_time_constant_s, 1.0) * (rate - self.gear_rate))
-        self.gear_last = e_gear.copy()
-        distance = np.hypot(m["gear_aft"], m["gear_starboard"])
-        tau = distance / self.context.speed
-        # the legs under the ship and its gear differ from a turn's start until the gear has followed round
-        turning = (np.abs(m["next_turn"]) > 1e-6) & (m["waypoint_distance"] < self.p.guidance.turn_advance_m)
-        self.since_turn = np.where(turning, 0.0, self.since_turn + dt)
-        measured = e_gear + tau * self.gear_rate - e_ship
-        gain = min(dt / g.offset_time_constant_s, 1.0)
-        same_leg = self.since_turn > tau
-        self.gear_offset = np.where(same_leg, self.gear_offset + gain * (measured - self.gear_offset), self.gear_offset)
-        # engaging (bumpless): the first line steered by is the gear's own cross-track, as the ship's would be on the
-        # ship's task; the offset estimate then runs from there
-        self.gear_offset = np.where(first, e_gear - e_ship - g.gain * e_gear, self.gear_offset)
-        return e_ship + self.gear_offset + g.gain * e_gear
 
     # ------------------------------------------------------------------ the loops
     def _engage(self, m: dict, ref: dict, ships: np.ndarray) -> None:

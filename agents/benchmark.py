@@ -16,6 +16,7 @@ code 2 and a message naming the argument, file and key. The validation suite of 
 from __future__ import annotations
 
 import argparse
+import os
 import shlex
 import sys
 import time
@@ -40,6 +41,9 @@ def parse_args(argv: Optional[Sequence[str]]) -> argparse.Namespace:
     p.add_argument("--backend", choices=("local", "ray"), default="local",
                    help="run the episodes in this process or as Ray tasks (agents.ray_backend; same metrics)")
     p.add_argument("--address", help="with --backend ray: the Ray cluster to join (default: start a local one)")
+    p.add_argument("--jobs", type=int, default=None,
+                   help="with --backend local: worker processes for the episodes (default: the machine's cores, "
+                        f"{os.cpu_count()} here; 1: in this process). Same metrics; decision times share the machine")
     return p.parse_args(argv)
 
 
@@ -66,6 +70,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     from .runner import run_benchmark
 
     try:
+        if args.jobs is not None and args.jobs < 1:
+            raise ConfigError(f"--jobs: expected a positive number of worker processes, got {args.jobs}")
         names, skipped = controller_names(args.controllers)
         suite = load_suite(args.suite)
         t0 = time.perf_counter()
@@ -73,6 +79,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             from .ray_backend import run_benchmark_ray
 
             runs = run_benchmark_ray(names, suite, args.address, progress=not args.quiet)
+        elif (args.jobs or os.cpu_count() or 1) > 1:
+            from .process_backend import run_benchmark_processes
+
+            runs = run_benchmark_processes(names, suite, args.jobs or os.cpu_count(), progress=not args.quiet)
         else:
             runs = run_benchmark(names, suite, progress=not args.quiet)
     except (ConfigError, ImportError) as exc:

@@ -21,15 +21,25 @@ from pydantic import Field
 
 from ship.configbase import Frozen, parse_mapping
 
+from envs.config import NonNegative
+
 from .base import Controller, ControllerContext
+from .gear_line import GearLine, GearLineSpec
 
 
 LEG_JUMP_M = 50.0  # m: a rise of the waypoint distance by more than this is a new leg
 
 
 class MPCParams(Frozen):
+    """``config``: the MPC config (configs/mpc/); ``overrides``: its top-level keys merged over it; ``gear``: the
+    gear's line (agents.gear_line) the ship keeps on the gear's task with the MPC config's ``gear.steering: line``;
+    ``turn_advance_m``: how far before a waypoint the gear line holds its offset for the turn (m: the MPC's plan sees
+    the next leg only past the waypoint's perpendicular, its turn starts about that far before)."""
+
     config: str = "mpc"
     overrides: dict[str, Any] = Field(default_factory=dict)
+    gear: GearLineSpec = GearLineSpec()
+    turn_advance_m: NonNegative = 100.0
 
 
 def measurements(decoded: Mapping[str, np.ndarray], info: Mapping[str, np.ndarray], i: int, azimuth_prev: float | None,
@@ -73,6 +83,8 @@ class MPCController(Controller):
         # whatever variant the plant is
         prediction_model = load_model(self.config.prediction.vessel, context.model.options)
         self.build = build_for(prediction_model, self.config, context.dt)
+        self.gear_line = (GearLine(self.params.gear, context.dt, context.speed, self.params.turn_advance_m)
+                          if self.limits.gear and self.config.gear.steering == "line" else None)
         self.ships: list = []
         self._azimuth: list[Optional[float]] = []
         self._along: np.ndarray = np.zeros(0)
@@ -93,6 +105,8 @@ class MPCController(Controller):
         self._sog = np.full(n, np.nan)
         self._leg = np.zeros(n, dtype=int)
         self.last_decision_s = np.zeros(n)
+        if self.gear_line is not None:
+            self.gear_line.reset(n)
 
     def _legs(self, decoded: Mapping[str, np.ndarray]) -> None:
         """Follow each ship's active leg as the env does (it moves on past the perpendicular at the leg's end): the
@@ -128,13 +142,16 @@ class MPCController(Controller):
         self._legs(decoded)
         self._along = self._along_track(decoded)
         ctx, m = self.context, self.context.model
+        # the ship's line for its gear (agents.gear_line): y_ref = e - (e + o + k e_g)
+        line = (decoded["cross_track"] - self.gear_line.steering_error(decoded) if self.gear_line is not None
+                else np.zeros(self.n))
         actions = np.zeros((self.n, ctx.act_dim), dtype=np.float32)
         sc = ctx.scales
         for i, ship in enumerate(self.ships):
             started = time.perf_counter()
             y, wind = measurements(decoded, info, i, self._azimuth[i], float(self._along[i]))
             self._azimuth[i] = y["azimuth"]
-            cmd = ship.step(y, wind)
+            cmd = ship.step(y, wind, float(line[i]))
             row = np.zeros(ctx.act_dim)
             row[0] = cmd["delta_cmd"] / m.limits.rudder_max
             row[1] = (cmd["n_cmd"] - sc["n_mid"]) / sc["n_half"]

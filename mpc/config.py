@@ -55,10 +55,13 @@ class Weights(Frozen):
 
 
 class GearSpec(Frozen):
-    """The gear's track (the env's ``task.reference: gear``; mpc.shooting): the cross-track residual is the gear's lead
-    e_g + tau / (1 + gain) de_g/dt, tau = d / V_trawl (d the towing point-gear distance the observer estimates), so a
-    gear error decays as exp(-(1 + gain) t / tau); gain 0 only steers the gear's destination onto the line."""
+    """The gear's track (the env's ``task.reference: gear``; mpc.shooting). steering ``line``: the ship keeps the line
+    of agents.gear_line (a cascade: the outer loop sets where the ship should be for its gear to keep the track; its
+    gains are the controller's params, configs/agents/mpc.yaml). ``lead``: the ablation that pays the predicted gear's
+    lead e_g + tau / (1 + gain) de_g/dt, tau = d / V_trawl (d the towing point-gear distance the observer estimates)
+    instead; it fails with a horizon shorter than the gear's answer (mpc.shooting says why)."""
 
+    steering: Literal["line", "lead"] = "line"
     gain: NonNegative = 1.0
 
 

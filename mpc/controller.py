@@ -131,8 +131,9 @@ class ShipMpc:
                 ref[ix[name]] = 0.0
         return ref
 
-    def references(self, x: np.ndarray, env: np.ndarray, p: np.ndarray) -> dict:
-        """Cost references of this sample: speed, heading (crab into the cross current), thruster side, rpm."""
+    def references(self, x: np.ndarray, env: np.ndarray, p: np.ndarray, line_m: float = 0.0) -> dict:
+        """Cost references of this sample: speed, heading (crab into the cross current), thruster side, rpm, and the
+        ship's line y_ref = ``line_m`` (m, track frame; the gear's line of the cascade, mpc.shooting)."""
         cross = env[ENV_IDX["current_east"]]  # track frame: east = across the leg, to starboard
         heading = math.asin(max(-0.9, min(0.9, -cross / self.limits.speed)))
         if self.pred.has_thruster:
@@ -143,11 +144,13 @@ class ShipMpc:
         az = x[self.pred.ix["azimuth"]] if self.pred.has_thruster else 0.0
         az_ref += 2 * math.pi * round((az - az_ref) / (2 * math.pi))  # the unwrapped azimuth's nearest turn
         c = self.config.constraints
-        gear = self.limits.gear and self.observer.warp_distance is not None
+        has_gear = self.limits.gear and self.observer.warp_distance is not None
+        lead_mode = has_gear and self.config.gear.steering == "lead"
         # the gear's lag tau = d / V (mpc.shooting): d the estimated towing point-gear distance
-        lead = (self.observer.warp_distance / self.limits.speed) / (1.0 + self.config.gear.gain) if gear else 0.0
+        lead = (self.observer.warp_distance / self.limits.speed) / (1.0 + self.config.gear.gain) if lead_mode else 0.0
         return {"speed_ref": self.limits.speed, "heading_ref": heading, "azimuth_ref": az_ref, "rpm_ref": self.rpm_ref,
-                "gear_task": float(gear), "gear_lead_s": lead, "trawl_speed_task": float(self.limits.trawl_speed),
+                "cross_track_ref": 0.0 if lead_mode else float(line_m), "gear_task": float(lead_mode),
+                "gear_lead_s": lead, "corridor_gear": float(has_gear), "trawl_speed_task": float(self.limits.trawl_speed),
                 "scale_rpm": 0.5 * (self.limits.rpm_high - self.limits.rpm_low), "corridor_limit": c.corridor_fraction * self.limits.corridor,
                 "torque_limit": 1.0 - c.torque_margin,
                 "power_limit": c.thruster_power_kw * 1e3 / self.pred.model.thruster.rated_power if self.pred.has_thruster else 1.0}
@@ -169,15 +172,16 @@ class ShipMpc:
         self.side = 1.0
         self._shifted = False
 
-    def step(self, y: dict, wind: tuple[float, float]) -> dict:
+    def step(self, y: dict, wind: tuple[float, float], line_m: float = 0.0) -> dict:
         """Commands (ship.layout.COMMANDS names) for measurements ``y`` (observer MEASUREMENTS names, SI, psi the
-        heading from the leg's course) and the anemometer ``wind`` (apparent speed m/s, direction it comes from in
-        body axes, rad)."""
+        heading from the leg's course), the anemometer ``wind`` (apparent speed m/s, direction it comes from in
+        body axes, rad) and the ship's line ``line_m`` (m across the track, + to starboard: where the ship should be
+        for its gear to keep the track; 0 on the ship's task)."""
         started, cpu = time.perf_counter(), time.thread_time()
         self.counters.samples += 1
         self._shifted = False
         try:
-            commands = self._step(y, wind)
+            commands = self._step(y, wind, line_m)
         except (RuntimeError, ValueError, np.linalg.LinAlgError, FloatingPointError) as exc:
             self.counters.errors += 1
             self.counters.fallbacks += 1
@@ -188,7 +192,7 @@ class ShipMpc:
         self.last_sample_cpu_s = time.thread_time() - cpu
         return commands
 
-    def _step(self, y: dict, wind: tuple[float, float]) -> dict:
+    def _step(self, y: dict, wind: tuple[float, float], line_m: float) -> dict:
         obs, pred, dt = self.observer, self.pred, self.limits.dt
         bad = [k for k, v in y.items() if not math.isfinite(v)] + (["wind"] if not all(map(math.isfinite, wind)) else [])
         if bad:
@@ -206,7 +210,7 @@ class ShipMpc:
         p = obs.parameters(env)
         self.last_p = p  # the parameters of this interval, for the filter's next time update
         x = obs.prediction_state()
-        c = cost_parameters(self.config, self.build.grid.interval_s, self.references(x, env, p))
+        c = cost_parameters(self.config, self.build.grid.interval_s, self.references(x, env, p, line_m))
         if not self.started:
             self._cold_start(x, p, c)
             self.started = True

@@ -15,17 +15,19 @@ are defined here, once, against the prediction's names:
                       shaft-generator share: ship.overload.engine_load_ratio),  power  P / P_rated - limit,
                       corridor  +-e - e_max,  heading  +-psi - psi_max   (each <= its slack; CONSTRAINT_SLACK)
 
-The task's point (cost parameter ``gear_task``, 1 for the env's ``task.reference: gear``, 0 for ship): with the gear,
-the cross-track residual is the gear's *lead* e_g + t_lead de_g/dt (the predicted gear's cross-track and its rate,
-mpc.prediction.task_expressions) and the corridor is the gear's e_g; with the ship, its y. Why the lead: the gear
-answers a lateral move of the towing point as a first-order lag of tau = d / V (the tractrix linearised about the
-steady tow: de_g/dt = (e_ss - e_g) / tau, e_ss where the towing point's present track through the water would put
-the gear), so e_g + tau de_g/dt = e_ss is where the gear is heading, known from the present state; a 60 s horizon
-cannot see e_g itself move much (about 60 / 350 of the way), but it sees e_ss at once. The residual
-e_g + t_lead de_g/dt with t_lead = tau / (1 + k) (``gear_lead_s``, mpc.controller) is zero only with the gear on the
-line and still, and holding it zero brings a gear error back as exp(-(1 + k) t / tau): k > 0 makes the ship overshoot
-the offset line by k e_g, as the autopilot's e + o + k e_g (agents.autopilot). The speed residual pays the trawl speed
-V_g (``trawl_speed_task`` 1: the gear's speed through the water) or the surge log u_w (0).
+The task's point. The cross-track residual is the ship's y - y_ref: y_ref 0 on the ship's task; on the gear's
+(``task.reference: gear``) by default the line of agents.gear_line, the up-current offset where the ship's track
+puts its gear on the track (cost parameter ``cross_track_ref``, set each sample by the cascade's outer loop), and
+the corridor is then the predicted gear's e_g (``corridor_gear`` 1).
+
+The alternative, ``gear_task`` 1 (MPC config ``gear.steering: lead``), pays the gear's *lead* e_g + t_lead de_g/dt
+(the predicted gear's cross-track and its rate, mpc.prediction.task_expressions), t_lead = tau / (1 + k) with the
+gear's lag tau = d / V (the tractrix linearised about the steady tow: e_g + tau de_g/dt is where the gear is heading).
+It is kept as an ablation because it fails, and why is worth knowing: a 60 s horizon sees the lead but not the gear,
+and a tractrix gear does not move while the towing point moves square to the warp, so the plan "holds" the lead by
+running the ship across the warp at low speed while the real gear drifts off (BF 7 port-bow haul: the ship 400 m off,
+trawl speed 0.25 m/s, corridor exit; the ship's-line cascade holds the same haul, README). The speed residual pays
+the trawl speed V_g (``trawl_speed_task`` 1: the gear's speed through the water) or the surge log u_w (0).
 
 Cost-side inputs (weights, scales, references, limits) are parameters of the compiled function, so one
 library serves every MPC config with the same horizon grid and prediction (``mpc`` and ``mpc_unconstrained``).
@@ -52,7 +54,8 @@ CONSTRAINT_SLACK = {"torque": "torque", "power": "power", "corridor_starboard": 
                     "heading_starboard": "heading", "heading_port": "heading"}
 # cost-side parameters: square-root weights of each residual (x seconds already), references and limits
 COST_PARAMETERS = (tuple(f"w_{n}" for n in STATE_RESIDUALS + INPUT_RESIDUALS)
-                   + ("speed_ref", "heading_ref", "azimuth_ref", "rpm_ref", "gear_task", "gear_lead_s", "trawl_speed_task",
+                   + ("speed_ref", "heading_ref", "azimuth_ref", "rpm_ref", "cross_track_ref", "gear_task", "gear_lead_s",
+                      "corridor_gear", "trawl_speed_task",
                       "scale_cross_track", "scale_speed", "scale_yaw_rate", "scale_heading", "scale_rpm",
                       "torque_limit", "power_limit", "corridor_limit", "heading_limit"))
 
@@ -83,7 +86,7 @@ def residual_expressions(pred: Prediction, x, u, p, c, with_inputs: bool = True)
     lead = task["gear_cross_track"] + cp["gear_lead_s"] * task["gear_cross_rate"]
     speed = ts * task["trawl_speed"] + (1.0 - ts) * sig["u_water_ms"]
     state = {
-        "cross_track": (g * lead + (1.0 - g) * x[ix["y"]]) / cp["scale_cross_track"],
+        "cross_track": (g * lead + (1.0 - g) * (x[ix["y"]] - cp["cross_track_ref"])) / cp["scale_cross_track"],
         "speed": (speed - cp["speed_ref"]) / cp["scale_speed"],
         "yaw_rate": x[ix["r"]] / cp["scale_yaw_rate"],
         "rudder": x[ix["delta"]] / lim.rudder_max,
@@ -108,7 +111,7 @@ def constraint_expressions(pred: Prediction, x, p, c) -> ca.SX:
     """The soft-constraint functions g(x) <= slack at a node (SX), order of CONSTRAINTS."""
     cp = {n: c[i] for i, n in enumerate(COST_PARAMETERS)}
     sig = pred.signal_expressions(x, p)
-    gear = cp["gear_task"]
+    gear = cp["corridor_gear"]
     e = gear * pred.task_expressions(x, p)["gear_cross_track"] + (1.0 - gear) * x[pred.ix["y"]]
     psi = x[pred.ix["psi"]]
     g = {

@@ -356,12 +356,34 @@ def test_a_controller_that_raises_is_counted_not_fatal(tmp_path, monkeypatch):
 
 # ------------------------------------------------------------------------------------------- the CLI
 def test_evaluate_cli_runs_the_smoke_suite(tmp_path, capsys):
-    assert evaluate_main(["--controllers", "zero", "--suite", "smoke", "--out", str(tmp_path), "--quiet"]) == 0
+    assert evaluate_main(["--controllers", "zero", "--suite", "smoke", "--out", str(tmp_path), "--quiet", "--jobs", "1"]) == 0
     out = capsys.readouterr().out
     assert "| zero | 6 |" in out and (tmp_path / "metrics_by_bf.png").is_file() and (tmp_path / "trajectories.png").is_file() and (tmp_path / "tradeoff.png").is_file()
 
 
+def test_worker_processes_give_the_in_process_runner_s_metrics(tmp_path):
+    """``--jobs 2`` (agents.process_backend: each controller x batch in a spawned worker) reproduces the in-process
+    runner's episode metrics exactly, for a controller with state (the autopilot's integrals and gear line) and a
+    stateless one, in suite order; only wall-clock figures may differ."""
+    from agents.process_backend import run_benchmark_processes
+
+    suite = load_suite("smoke")
+    local = run_benchmark(["autopilot", "zero"], suite, progress=False)
+    pooled = run_benchmark_processes(["autopilot", "zero"], suite, jobs=2, progress=False)
+    timing = {"decision_ms_median", "decision_ms_p99"}
+    for a, b in zip(local, pooled):
+        assert a.name == b.name and len(a.episodes) == len(b.episodes) == len(suite.episodes)
+        for ea, eb in zip(a.episodes, b.episodes):
+            assert ea.episode.index == eb.episode.index
+            for key, value in ea.metrics.items():
+                if key not in timing:
+                    assert eb.metrics[key] == value or (math.isnan(value) and math.isnan(eb.metrics[key])), (a.name, key)
+    with pytest.raises(ValueError, match="--jobs"):
+        run_benchmark_processes(["zero"], suite, jobs=0, progress=False)
+
+
 @pytest.mark.parametrize("argv, message", [
+    (["--jobs", "0"], "--jobs: expected a positive number"),
     (["--controllers", "autopilot,warp_drive"], "--controllers: unknown controller 'warp_drive'"),
     (["--controllers", "zero,zero"], "named twice"),
     (["--suite", "no_such_suite"], "unknown benchmark 'no_such_suite'"),

@@ -13,7 +13,7 @@ weights:
   # 5 per (10 m)^2 s: with 1.0 the torque-limited MPC, set 100-140 m off the line by BF 9 from the beam at the
   # start, kept its speed instead of coming back (success 0.75, 41.5 m RMS in BF 9); with 5.0 it comes back
   # (1.00, 23.6 m) at 0.02-0.13 m/s RMS speed error instead of 0.01-0.10 (README, "MPC weights").
-  cross_track: 5.0       # per (10 m)^2 s, the task point's: the gear's lead e_g + tau / (1 + k) de_g/dt (mpc/shooting.py)
+  cross_track: 5.0       # per (10 m)^2 s, the ship's y from its line (on the gear's task the line of agents/gear_line.py)
   speed: 1.0             # per (0.25 m/s)^2 s, the trawl speed (the gear through the water) against the trawling speed
   yaw_rate: 0.1          # per (0.5 deg/s)^2 s
   rudder: 0.05
@@ -27,7 +27,8 @@ weights:
   thruster_side: 0.01    # azimuth towards the weather side of the estimated steady lateral load
   terminal: 10.0         # s of the last node's state terms
 gear:
-  gain: 1.0              # k: a gear error decays as exp(-(1 + k) t / tau), tau = d / V ~ 310 s (the autopilot's e + o + k e_g)
+  steering: line         # the ship keeps the gear's line (agents/gear_line.py; gains in configs/agents/mpc.yaml)
+  gain: 1.0              # steering: lead only (the ablation, mpc/shooting.py): k of e_g + tau / (1 + k) de_g/dt
 scales: {cross_track_m: 10.0, speed_ms: 0.25, yaw_rate_deg_s: 0.5, heading_deg: 10.0}
 constraints:
   torque: true
