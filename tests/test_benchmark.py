@@ -110,6 +110,15 @@ def test_suite_expands_to_paired_episodes():
     assert min(east) < -0.4 and max(east) > 0.4  # weather from both sides
     off = [abs((w["wave_from_deg"] - w["wind_from_deg"] + 180.0) % 360.0 - 180.0) for w in weather]
     assert all(d == pytest.approx(30.0) for d in off)  # the waves 30 deg off the wind
+    # its seeds are held out: no training run's ships (seed .. seed + n_envs - 1) or validation episodes use them
+    import yaml
+
+    for path in sorted((ROOT / "configs" / "train").glob("*.yaml")):
+        cfg = yaml.safe_load(path.read_text())
+        used = set(range(cfg["seed"], cfg["seed"] + cfg["n_envs"]))
+        first = cfg["evaluation"]["first_seed"]
+        used |= set(range(first, first + cfg["evaluation"]["episodes"]))
+        assert not used & {e.seed for e in default.episodes}, path.name
 
 
 @pytest.mark.parametrize("change, key", [

@@ -5,7 +5,7 @@
 #   haul             the straight 1,500 m line, BF 6-9, weather on the port bow and the starboard quarter
 #   turn_starboard   900 m, 60 deg to starboard, 700 m; BF 7 and 9, weather on the port beam
 #   turn_port        900 m, 60 deg to port, 700 m; BF 7 and 9, weather on the starboard bow
-# Directions are where the weather comes FROM, degrees clockwise from north, the first leg running north. One seed
+# Directions are where the weather comes FROM, degrees clockwise from north, the first leg running north. One seed, held out (700000)
 # (initial offset and heading, gusts): 12 episodes per controller, the same for every controller (paired), so the
 # main job stays near 10 minutes on 2 cores; the table's 95 % intervals say what one seed per case buys.
 name: default

@@ -5,7 +5,7 @@ env: trackkeeping_dogleg_starboard
 scenarios: [bf7, bf9]
 directions:
   port_beam: {wind_deg: 270, waves_deg: 300, current_deg: 270}
-seeds: [0]
+seeds: [700000]   # held out: never a training (seed 0, ships 0..n_envs-1) or validation (900000+) seed
 duration_s: null
 settle_s: 60
 steady_s: 300
