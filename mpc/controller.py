@@ -153,6 +153,9 @@ class ShipMpc:
                 "gear_lead_s": lead, "corridor_gear": float(has_gear), "trawl_speed_task": float(self.limits.trawl_speed),
                 "scale_rpm": 0.5 * (self.limits.rpm_high - self.limits.rpm_low), "corridor_limit": c.corridor_fraction * self.limits.corridor,
                 "torque_limit": 1.0 - c.torque_margin,
+                **({"w_heading": math.sqrt(self.config.gear.heading_weight * self.build.grid.interval_s)}
+                   if has_gear and not lead_mode else {}),
+                "heading_limit": max(math.radians(c.heading_max_deg), abs(x[self.pred.ix["psi"]]) + math.radians(c.heading_margin_deg)),
                 "power_limit": c.thruster_power_kw * 1e3 / self.pred.model.thruster.rated_power if self.pred.has_thruster else 1.0}
 
     # ------------------------------------------------------------------ samples

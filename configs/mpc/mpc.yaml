@@ -28,6 +28,7 @@ weights:
   terminal: 10.0         # s of the last node's state terms
 gear:
   steering: line         # the ship keeps the gear's line (agents/gear_line.py; gains in configs/agents/mpc.yaml)
+  heading_weight: 0.0    # the heading term on the gear's line (its current-only crab fights wind and waves; mpc/config.py)
   gain: 1.0              # steering: lead only (the ablation, mpc/shooting.py): k of e_g + tau / (1 + k) de_g/dt
 scales: {cross_track_m: 10.0, speed_ms: 0.25, yaw_rate_deg_s: 0.5, heading_deg: 10.0}
 constraints:
@@ -36,6 +37,7 @@ constraints:
   thruster_power_kw: 1200.0
   corridor_fraction: 0.8
   heading_max_deg: 60.0
+  heading_margin_deg: 15.0  # the bound is at least the present |heading| + 15 deg: never below the crab already held
   penalty: 1000.0        # L1 weight of the corridor, heading and power slacks (per unit, per node)
   torque_penalty: 1.0e+5 # L1 weight of the torque slack: above its multiplier even far off the line (exact)
   penalty_quadratic: 1.0e-3
