@@ -211,3 +211,36 @@ def test_reset_returns_the_mpc_to_a_fresh_controller():
         assert np.array_equal(run["torque"], fresh["torque"])
     d = reused.diagnostics()
     assert d["samples"] == 40 and d["cold_starts"] == 1  # the counters restart too
+
+
+# ------------------------------------------------------------------------------------------ 5. the gear's line
+def test_on_the_gear_s_line_the_references_carry_the_line_the_crab_bound_and_no_heading_term():
+    """mpc.controller.ShipMpc.references on the gear's task (steering ``line``): the cross-track reference is the line
+    passed in; the heading bound is max(heading_max_deg, |psi| + heading_margin_deg) (60 deg, or the present crab +
+    15 deg); the heading term's weight is gear.heading_weight (0); and the same ship with ``steering: lead`` pays the
+    gear's lead instead (reference 0, lead time tau / (1 + k) from the observer's warp distance)."""
+    env = TrackKeepingVectorEnv(1, config="trackkeeping", time_limit_s=30.0)
+    context = agents.ControllerContext.from_env(env)
+    from agents.mpc_controller import MPCController
+
+    for steering in ("line", "lead"):
+        ctl = MPCController(context, {"config": "mpc", "overrides": {"gear": {"steering": steering}}})
+        _episode(ctl, env, None, 3)
+        ship = ctl.ships[0]
+        obs = ship.observer
+        known = obs.known_environment(ship.pull)
+        x = obs.prediction_state()
+        c = ctl.config.constraints
+        for psi, bound in ((0.2, math.radians(60.0)), (1.4, 1.4 + math.radians(15.0)), (-1.3, 1.3 + math.radians(15.0))):
+            x[ship.pred.ix["psi"]] = psi
+            refs = ship.references(x, known, obs.parameters(known), line_m=217.0)
+            assert refs["heading_limit"] == pytest.approx(bound, rel=1e-12)
+            assert c.heading_max_deg == 60.0 and c.heading_margin_deg == 15.0
+            if steering == "line":
+                assert refs["cross_track_ref"] == 217.0 and refs["gear_task"] == 0.0 and refs["corridor_gear"] == 1.0
+                assert refs["w_heading"] == 0.0
+            else:
+                tau = obs.warp_distance / (3.0 * 1852.0 / 3600.0)  # d / V, V = 3 kn
+                assert refs["cross_track_ref"] == 0.0 and refs["gear_task"] == 1.0
+                assert refs["gear_lead_s"] == pytest.approx(tau / (1.0 + ctl.config.gear.gain), rel=1e-12)
+                assert "w_heading" not in refs
