@@ -63,11 +63,14 @@ class GearSpec(Frozen):
 
     steering: Literal["line", "lead"] = "line"
     gain: NonNegative = 1.0
-    # on the gear's line the heading term's weight (replacing weights.heading): its reference is the crab into the
-    # estimated current alone, while wind and waves crab the ship further (BF 9 from the starboard quarter: 80 deg
-    # against the current's 29); the gear line's cross-track term already says where the ship must be, and with
-    # 0.01 the plan let the crab go and the gear drifted 157 m off (README, the MPC on the gear's task)
-    heading_weight: NonNegative = 0.0
+    # on the gear's line the heading term's weight (replacing weights.heading) and its reference: ``trim``, the heading
+    # of the settled tow in the estimated weather (ship.trim, refreshed every crab_refresh_s), or ``current``, the crab
+    # into the estimated current alone. Wind and waves crab the ship further than the current (BF 9 from the starboard
+    # quarter: 80 deg against the current's 29): pulled towards 29 deg the plan let the crab go and the gear drifted
+    # 157 m off; with no heading term at all the heading ran past the beam in BF 8 (README, the MPC on the gear's task)
+    heading_reference: Literal["trim", "current"] = "trim"
+    heading_weight: NonNegative = 0.01
+    crab_refresh_s: Positive = 30.0
 
 
 class Scales(Frozen):
@@ -84,10 +87,10 @@ class Constraints(Frozen):
     torque: constrain the engine load ratio L = (Q_prop + Q_PTO) / Q_rated <= 1 - torque_margin (the propeller's
     torque plus the thruster's shaft generator's, ship.overload; false: the unconstrained variant); thruster_power_kw: thruster motor power limit; corridor_fraction: |e| <= this fraction of the
     environment's corridor half-width; heading_max_deg: |psi - course| bound (keeps the plan away from the
-    local minima of running the heading past the beam), raised each sample to the present |psi| plus
-    heading_margin_deg so that it never forbids the crab the ship already holds (the settled BF 9 balances with the
-    weather on the quarter crab 50-86 deg; with the bound at 60 deg the MPC let go of them and the gear drifted off:
-    default suite BF 8 / 9 starboard quarter 35.0 / 66.8 m, README). The torque's penalty is the larger: exactness needs rho
+    local minima of running the heading past the beam), raised each sample to the heading reference's |crab| plus
+    heading_margin_deg so that it never forbids the settled crab (the BF 9 balances with the weather on the quarter
+    crab 70-86 deg; with the bound at 60 deg the MPC let go of them and the gear drifted off: default suite BF 8 / 9
+    starboard quarter 35.0 / 66.8 m, README; raised to the present heading instead, it ratcheted past the beam). The torque's penalty is the larger: exactness needs rho
     above the constraint's multiplier, and when the weather sets the ship far off the line the cross-track cost
     makes that multiplier large (with 1e3 the plan bought cross-track with overload in BF 9 from the beam).
     """

@@ -116,6 +116,8 @@ class ShipMpc:
         self.last_sample_cpu_s = 0.0
         self.force_failure = False  # tests: make the next solves fail
         self._shifted = False
+        self._crab: Optional[float] = None  # rad: the settled tow's heading in the estimated weather (gear.heading_reference)
+        self._crab_age = 0.0  # s since it was computed
 
     # ------------------------------------------------------------------ references
     def _holding_the_line(self, x: np.ndarray, env: np.ndarray) -> np.ndarray:
@@ -136,6 +138,10 @@ class ShipMpc:
         ship's line y_ref = ``line_m`` (m, track frame; the gear's line of the cascade, mpc.shooting)."""
         cross = env[ENV_IDX["current_east"]]  # track frame: east = across the leg, to starboard
         heading = math.asin(max(-0.9, min(0.9, -cross / self.limits.speed)))
+        has_gear = self.limits.gear and self.observer.warp_distance is not None
+        lead_mode = has_gear and self.config.gear.steering == "lead"
+        if has_gear and not lead_mode and self.config.gear.heading_reference == "trim":
+            heading = self._settled_crab(env, heading)
         if self.pred.has_thruster:
             load = self.build.observer_functions.lateral_load(self._holding_the_line(x, env), p)
             if self.side * load > SIDE_HYSTERESIS_N:  # the load pushes the way the thrust points: flip
@@ -144,8 +150,6 @@ class ShipMpc:
         az = x[self.pred.ix["azimuth"]] if self.pred.has_thruster else 0.0
         az_ref += 2 * math.pi * round((az - az_ref) / (2 * math.pi))  # the unwrapped azimuth's nearest turn
         c = self.config.constraints
-        has_gear = self.limits.gear and self.observer.warp_distance is not None
-        lead_mode = has_gear and self.config.gear.steering == "lead"
         # the gear's lag tau = d / V (mpc.shooting): d the estimated towing point-gear distance
         lead = (self.observer.warp_distance / self.limits.speed) / (1.0 + self.config.gear.gain) if lead_mode else 0.0
         return {"speed_ref": self.limits.speed, "heading_ref": heading, "azimuth_ref": az_ref, "rpm_ref": self.rpm_ref,
@@ -155,8 +159,24 @@ class ShipMpc:
                 "torque_limit": 1.0 - c.torque_margin,
                 **({"w_heading": math.sqrt(self.config.gear.heading_weight * self.build.grid.interval_s)}
                    if has_gear and not lead_mode else {}),
-                "heading_limit": max(math.radians(c.heading_max_deg), abs(x[self.pred.ix["psi"]]) + math.radians(c.heading_margin_deg)),
+                "heading_limit": max(math.radians(c.heading_max_deg), abs(heading) + math.radians(c.heading_margin_deg)),
                 "power_limit": c.thruster_power_kw * 1e3 / self.pred.model.thruster.rated_power if self.pred.has_thruster else 1.0}
+
+    def _settled_crab(self, env: np.ndarray, fallback: float) -> float:
+        """The heading (rad from the leg's course) of the settled tow in the estimated weather (ship.trim on the
+        prediction's vessel: mean wind, the waves it implies, the current estimate; rpm within the task's range,
+        torque within the margin), refreshed every ``gear.crab_refresh_s``; ``fallback`` (the current's crab) while
+        no balance is found."""
+        self._crab_age += self.limits.dt
+        if self._crab is None or self._crab_age >= self.config.gear.crab_refresh_s:
+            from ship.trim import settle
+
+            self._crab_age = 0.0
+            trim = settle(self.build.model, np.zeros(1), self.limits.speed, env[None, :].copy(),
+                          rpm_range=(self.limits.rpm_low, self.limits.rpm_high),
+                          torque_limit=1.0 - self.config.constraints.torque_margin)
+            self._crab = float(trim.state[0, IDX["psi"]]) if bool(trim.settled[0]) else None
+        return fallback if self._crab is None else self._crab
 
     # ------------------------------------------------------------------ samples
     def reset(self) -> None:
@@ -174,6 +194,7 @@ class ShipMpc:
         self.last_sample_s = self.last_sample_cpu_s = 0.0
         self.side = 1.0
         self._shifted = False
+        self._crab, self._crab_age = None, 0.0
 
     def step(self, y: dict, wind: tuple[float, float], line_m: float = 0.0) -> dict:
         """Commands (ship.layout.COMMANDS names) for measurements ``y`` (observer MEASUREMENTS names, SI, psi the

@@ -107,7 +107,9 @@ def test_the_unconstrained_mpc_overloads_the_shaft_in_the_same_weather(head_bf9_
     run = _episode(ctl, env, [HEAD_BF9], 120)
     load = run["load"][:, 0]
     assert np.count_nonzero(load > 1.0) >= 60, f"over rated for {np.count_nonzero(load > 1.0)} s of 120"
-    assert load.max() > 1.05
+    # at least the engine's settle point with the thruster's PTO taking all the spare torque, Q_max - 0.05 Q_rated =
+    # 1.05 (README "One power budget"); the propeller alone on its limiter would read 1.10
+    assert load.max() >= 1.05 - 1e-6
 
 
 # ------------------------------------------------------------------------------------------ 2. the crab's sign
@@ -214,33 +216,43 @@ def test_reset_returns_the_mpc_to_a_fresh_controller():
 
 
 # ------------------------------------------------------------------------------------------ 5. the gear's line
-def test_on_the_gear_s_line_the_references_carry_the_line_the_crab_bound_and_no_heading_term():
+def test_on_the_gear_s_line_the_references_carry_the_line_and_the_settled_crab():
     """mpc.controller.ShipMpc.references on the gear's task (steering ``line``): the cross-track reference is the line
-    passed in; the heading bound is max(heading_max_deg, |psi| + heading_margin_deg) (60 deg, or the present crab +
-    15 deg); the heading term's weight is gear.heading_weight (0); and the same ship with ``steering: lead`` pays the
-    gear's lead instead (reference 0, lead time tau / (1 + k) from the observer's warp distance)."""
+    passed in; the heading reference is the settled tow's heading in the estimated weather (ship.trim.settle, called
+    here on the same inputs), the heading bound max(heading_max_deg, |crab| + heading_margin_deg), the heading
+    weight gear.heading_weight; the same ship with ``steering: lead`` pays the gear's lead instead (reference 0, lead
+    time tau / (1 + k) from the observer's warp distance, the current's crab asin(-c_across / V))."""
+    from agents.mpc_controller import MPCController
+    from ship.trim import settle
+
+    weather = [{"scenario": "bf9", "wind_from_deg": 135.0, "wave_from_deg": 105.0, "current_from_deg": 90.0}]
     env = TrackKeepingVectorEnv(1, config="trackkeeping", time_limit_s=30.0)
     context = agents.ControllerContext.from_env(env)
-    from agents.mpc_controller import MPCController
-
+    speed = 3.0 * 1852.0 / 3600.0  # 3 kn
     for steering in ("line", "lead"):
         ctl = MPCController(context, {"config": "mpc", "overrides": {"gear": {"steering": steering}}})
-        _episode(ctl, env, None, 3)
+        _episode(ctl, env, weather, 3)
         ship = ctl.ships[0]
         obs = ship.observer
         known = obs.known_environment(ship.pull)
         x = obs.prediction_state()
-        c = ctl.config.constraints
-        for psi, bound in ((0.2, math.radians(60.0)), (1.4, 1.4 + math.radians(15.0)), (-1.3, 1.3 + math.radians(15.0))):
-            x[ship.pred.ix["psi"]] = psi
-            refs = ship.references(x, known, obs.parameters(known), line_m=217.0)
-            assert refs["heading_limit"] == pytest.approx(bound, rel=1e-12)
-            assert c.heading_max_deg == 60.0 and c.heading_margin_deg == 15.0
-            if steering == "line":
-                assert refs["cross_track_ref"] == 217.0 and refs["gear_task"] == 0.0 and refs["corridor_gear"] == 1.0
-                assert refs["w_heading"] == 0.0
-            else:
-                tau = obs.warp_distance / (3.0 * 1852.0 / 3600.0)  # d / V, V = 3 kn
-                assert refs["cross_track_ref"] == 0.0 and refs["gear_task"] == 1.0
-                assert refs["gear_lead_s"] == pytest.approx(tau / (1.0 + ctl.config.gear.gain), rel=1e-12)
-                assert "w_heading" not in refs
+        c, g = ctl.config.constraints, ctl.config.gear
+        ship._crab = None  # recompute now
+        refs = ship.references(x, known, obs.parameters(known), line_m=217.0)
+        if steering == "line":
+            trim = settle(ship.build.model, np.zeros(1), speed, known[None, :].copy(), rpm_range=(ctl.limits.rpm_low,
+                          ctl.limits.rpm_high), torque_limit=1.0 - c.torque_margin)
+            assert trim.settled[0]
+            crab = float(trim.state[0, IDX["psi"]])
+            assert math.degrees(crab) > 60.0  # BF 9 from the starboard quarter: a crab beyond the fixed 60 deg bound
+            assert refs["heading_ref"] == pytest.approx(crab, abs=1e-12)
+            assert refs["cross_track_ref"] == 217.0 and refs["gear_task"] == 0.0 and refs["corridor_gear"] == 1.0
+            assert refs["w_heading"] == pytest.approx(math.sqrt(g.heading_weight * ctl.config.interval_s), rel=1e-12)
+        else:
+            tau = obs.warp_distance / speed
+            assert refs["cross_track_ref"] == 0.0 and refs["gear_task"] == 1.0
+            assert refs["gear_lead_s"] == pytest.approx(tau / (1.0 + g.gain), rel=1e-12)
+            assert refs["heading_ref"] == pytest.approx(math.asin(-known[ENV_IDX["current_east"]] / speed), abs=1e-12)
+            assert "w_heading" not in refs
+        bound = max(math.radians(c.heading_max_deg), abs(refs["heading_ref"]) + math.radians(c.heading_margin_deg))
+        assert refs["heading_limit"] == pytest.approx(bound, rel=1e-12)

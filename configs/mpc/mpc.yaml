@@ -28,7 +28,9 @@ weights:
   terminal: 10.0         # s of the last node's state terms
 gear:
   steering: line         # the ship keeps the gear's line (agents/gear_line.py; gains in configs/agents/mpc.yaml)
-  heading_weight: 0.0    # the heading term on the gear's line (its current-only crab fights wind and waves; mpc/config.py)
+  heading_reference: trim  # the heading term on the gear's line pulls towards the settled tow's crab (ship.trim; mpc/config.py)
+  heading_weight: 0.01
+  crab_refresh_s: 30.0
   gain: 1.0              # steering: lead only (the ablation, mpc/shooting.py): k of e_g + tau / (1 + k) de_g/dt
 scales: {cross_track_m: 10.0, speed_ms: 0.25, yaw_rate_deg_s: 0.5, heading_deg: 10.0}
 constraints:
