@@ -14,7 +14,7 @@ env:
       - 2
 n_envs: 64
 timesteps: 8000000
-wall_limit_s: 1200.0
+wall_limit_s: 1500.0
 seed: 0
 torch_threads: 1
 description: PPO 64x64, 64 ships, unconstrained (the shaft may overload)
@@ -43,7 +43,7 @@ hyperparameters:
   n_steps: 256
   batch_size: 4096
   n_epochs: 10
-  gamma: 0.99
+  gamma: 0.998
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
