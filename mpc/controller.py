@@ -172,10 +172,13 @@ class ShipMpc:
             from ship.trim import settle
 
             self._crab_age = 0.0
-            trim = settle(self.build.model, np.zeros(1), self.limits.speed, env[None, :].copy(),
-                          rpm_range=(self.limits.rpm_low, self.limits.rpm_high),
-                          torque_limit=1.0 - self.config.constraints.torque_margin)
-            self._crab = float(trim.state[0, IDX["psi"]]) if bool(trim.settled[0]) else None
+            try:
+                trim = settle(self.build.model, np.zeros(1), self.limits.speed, env[None, :].copy(),
+                              rpm_range=(self.limits.rpm_low, self.limits.rpm_high),
+                              torque_limit=1.0 - self.config.constraints.torque_margin)
+            except ValueError:  # an estimated current across the course as fast as the ship: no steady tow exists
+                trim = None
+            self._crab = float(trim.state[0, IDX["psi"]]) if trim is not None and bool(trim.settled[0]) else None
         return fallback if self._crab is None else self._crab
 
     # ------------------------------------------------------------------ samples

@@ -240,6 +240,7 @@ def test_on_the_gear_s_line_the_references_carry_the_line_and_the_settled_crab()
         ship._crab = None  # recompute now
         refs = ship.references(x, known, obs.parameters(known), line_m=217.0)
         if steering == "line":
+            line_ship, line_x = ship, x.copy()
             trim = settle(ship.build.model, np.zeros(1), speed, known[None, :].copy(), rpm_range=(ctl.limits.rpm_low,
                           ctl.limits.rpm_high), torque_limit=1.0 - c.torque_margin)
             assert trim.settled[0]
@@ -256,3 +257,10 @@ def test_on_the_gear_s_line_the_references_carry_the_line_and_the_settled_crab()
             assert "w_heading" not in refs
         bound = max(math.radians(c.heading_max_deg), abs(refs["heading_ref"]) + math.radians(c.heading_margin_deg))
         assert refs["heading_limit"] == pytest.approx(bound, rel=1e-12)
+    # an estimate with the current across the course faster than the ship (no steady tow: ship.trim raises) falls back
+    # to the current's crab, clipped at asin(0.9), instead of failing the sample
+    known = line_ship.observer.known_environment(line_ship.pull)
+    known[ENV_IDX["current_east"]] = -2.5
+    line_ship._crab = None
+    refs = line_ship.references(line_x, known, line_ship.observer.parameters(known), line_m=0.0)
+    assert line_ship._crab is None and refs["heading_ref"] == pytest.approx(math.asin(0.9), abs=1e-12)
