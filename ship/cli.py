@@ -21,3 +21,18 @@ def fail(exc: Exception) -> int:
     """Report a bad-input error on stderr, one line, and return the bad-input exit code."""
     print(f"error: {exc}", file=sys.stderr)
     return EXIT_BAD_INPUT
+
+
+def report(compute, markdown, as_markdown: bool, as_json: bool) -> int:
+    """A study's command-line ending: ``compute()`` the result (a ConfigError or ValueError is reported as bad input),
+    then print it as ``markdown(result)`` or through ``emit``; returns the exit code."""
+    from .configbase import ConfigError
+
+    try:
+        result = compute()
+    except (ConfigError, ValueError) as exc:
+        return fail(exc)
+    if as_markdown:
+        print(markdown(result))
+        return 0
+    return emit(result, as_json)

@@ -27,8 +27,7 @@ import sys
 import numpy as np
 
 from .. import units
-from ..cli import emit, fail
-from ..configbase import ConfigError
+from ..cli import report
 from ..layout import ENVIRONMENT, IDX
 from ..scenario import load_scenario, model_for, resolve_weather
 from ..trim import settle
@@ -129,14 +128,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--json", action="store_true")
     p.add_argument("--markdown", action="store_true", help="print the table as Markdown")
     args = p.parse_args(argv)
-    try:
-        result = study(args.scenarios, args.speed_kn, args.margin, args.vessel)
-    except (ConfigError, ValueError) as exc:
-        return fail(exc)
-    if args.markdown:
-        print(markdown(result))
-        return 0
-    return emit(result, args.json)
+    return report(lambda: study(args.scenarios, args.speed_kn, args.margin, args.vessel), markdown, args.markdown, args.json)
 
 
 if __name__ == "__main__":
