@@ -128,6 +128,8 @@ def _no_sb3_folders_in_the_temp_dir():
 # They carry the ``slow`` marker (pyproject.toml): ``pytest -m "not slow"`` is the quick loop while editing (about a
 # minute); CI and the README's test command run everything. Node ids without parameters: every case of the test.
 SLOW_TESTS = (
+    "tests/test_mpc_closed_loop.py::test_on_the_gear_s_line_the_references_carry_the_line_and_the_settled_crab",
+    "tests/test_benchmark.py::test_worker_processes_give_the_in_process_runner_s_metrics",
     "tests/test_env_task.py::test_reward_orders_the_scripted_controllers_on_the_default_suite",
     "tests/test_reproducibility.py::test_benchmark_metrics_do_not_depend_on_the_machines_load",
     "tests/test_propulsors.py::test_other_twin_inflow_models_run",
