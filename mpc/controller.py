@@ -2,7 +2,9 @@
 
 Each sample (``ShipMpc.step``): the anemometer's true wind is low-passed; the observer (mpc.observer) runs its
 time update with the inputs the last commands amounted to and its measurement update; the references are
-set from the estimate (the crab angle into the estimated cross current; the weather side the thruster should
+set from the estimate (the heading: on the gear's line the settled tow's crab in the estimated weather, ship.trim
+every ``gear.crab_refresh_s``, else the crab into the estimated cross current; the ship's line the caller passes
+in, agents.gear_line; the weather side the thruster should
 push from: the side opposite the lateral load on a ship holding the line without a crab in the estimated
 conditions, with hysteresis; never hand-set for one side); the plan is shifted by the sample and one
 real-time iteration (mpc.planner) is taken; the first interval's inputs become commands. The first sample of an episode finds a plan by the cold start (IPOPT, mpc.nlp, or SQP
@@ -140,7 +142,8 @@ class ShipMpc:
         heading = math.asin(max(-0.9, min(0.9, -cross / self.limits.speed)))
         has_gear = self.limits.gear and self.observer.warp_distance is not None
         lead_mode = has_gear and self.config.gear.steering == "lead"
-        if has_gear and not lead_mode and self.config.gear.heading_reference == "trim":
+        line_mode = has_gear and not lead_mode
+        if line_mode and self.config.gear.heading_reference == "trim":
             heading = self._settled_crab(env, heading)
         if self.pred.has_thruster:
             load = self.build.observer_functions.lateral_load(self._holding_the_line(x, env), p)
@@ -158,7 +161,7 @@ class ShipMpc:
                 "scale_rpm": 0.5 * (self.limits.rpm_high - self.limits.rpm_low), "corridor_limit": c.corridor_fraction * self.limits.corridor,
                 "torque_limit": 1.0 - c.torque_margin,
                 **({"w_heading": math.sqrt(self.config.gear.heading_weight * self.build.grid.interval_s)}
-                   if has_gear and not lead_mode else {}),
+                   if line_mode else {}),
                 "heading_limit": max(math.radians(c.heading_max_deg), abs(heading) + math.radians(c.heading_margin_deg)),
                 "power_limit": c.thruster_power_kw * 1e3 / self.pred.model.thruster.rated_power if self.pred.has_thruster else 1.0}
 
