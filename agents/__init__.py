@@ -9,7 +9,8 @@ Importing this package loads neither torch nor the MPC's solver: controllers are
 (agents.registry.KINDS) imported when one is built. Modules: base (interface, context, instrument info),
 registry, baselines (zero action), guidance (LOS), autopilot; the benchmark: suite (suite files), runner
 (stepping and recording), metrics (defined once), stats (stratified bootstrap), results (aggregates, files,
-table), plots, benchmark (the evaluate.py command line).
+table), plots, benchmark (the evaluate.py command line); mpc_bench (the MPC's solve time, ``python -m
+agents.mpc_bench --json``).
 """
 from __future__ import annotations
 

@@ -150,6 +150,7 @@ SLOW_TESTS = (
     "tests/test_envs.py::test_sb3_adapter_same_step_reset_and_ppo_smoke",
     "tests/test_mpc_closed_loop.py",
     "tests/test_mpc.py::test_the_mpc_controller_steers_a_batch_in_the_env",
+    "tests/test_solve_time_bench.py::test_the_bench_command_prints_its_figures_as_one_json_object",
     "tests/test_mpc.py::test_ipopt_is_the_robust_alternative_for_every_sample",
     "tests/test_weather.py::test_T10_wind_models_give_similar_sway",
     "tests/test_weather.py::test_strong_rudder_is_not_an_inoue_artefact",

@@ -29,15 +29,15 @@ Targets:
   environment. Their own tests (tests/test_env_render.py, the bench tests) are left out of the selection with them,
   and so are the repeats of two preset-parametrised episode tests on presets that exercise nothing the kept ones do
   not (``TARGETS["envs"]``); the tests that render through the environments stay (the envs' render plumbing).
-* ``mpc``: mpc/ against the MPC tests (tests/test_mpc*.py), without ``mpc/bench.py``, the solve-time script (its
-  mutants change what is timed and printed, not the controller). The prediction and the shooting problem are generated
+* ``mpc``: mpc/ against the MPC tests (tests/test_mpc*.py). The prediction and the shooting problem are generated
   C: a mutant that changes it is compiled afresh, at -O0 (``mutant_cflags``; 4 s, not about a minute at -O3, with the
   same IEEE arithmetic), while the unmutated code is compiled once, at the project's -O3, into the shared cache.
 * ``agents``: agents/ and agents/training/ against the controller, benchmark, statistics, suite, learned-policy,
   shield, Lagrangian and training tests, plus the three tests elsewhere that drive agents code (the MPC behind the
   agents interface, the reward ordering, the autopilot's bumpless start). Left out: the plotting modules
-  (agents/plots.py, agents/training/plots.py: as render.py, a picture), the training-throughput script
-  (agents/training/bench.py: as envs/bench.py) and the Ray backends (agents/ray_backend.py,
+  (agents/plots.py, agents/training/plots.py: as render.py, a picture), the throughput scripts
+  (agents/training/bench.py, training; agents/mpc_bench.py, the MPC's solve time: as envs/bench.py, their mutants
+  change what is timed and printed, not the controller) and the Ray backends (agents/ray_backend.py,
   agents/training/ray_backend.py: their tests start a local Ray cluster of several processes per test, more than a
   mutant's one core, and compare Ray's results with the local backend's, which the selection pins).
 
@@ -142,22 +142,22 @@ TARGETS = {
             "tests/test_env_tools.py::test_bench_command_line",
         ],
     },
-    # mpc/ without bench.py, the solve-time script (its mutants change what is timed and how it is printed, not the
-    # controller), against the MPC tests (tests/test_mpc*.py: config, prediction, observer, the solver's penalty, failure
-    # handling and the closed loop through the agents interface). None of them only times: the solve-budget test pins
+    # mpc/ (its solve-time script is agents/mpc_bench.py, left out of the agents target), against the MPC tests
+    # (tests/test_mpc*.py: config, prediction, observer, the solver's penalty, failure handling and the closed loop
+    # through the agents interface). None of them only times: the solve-budget test pins
     # what happens to an over-budget solve with a faked clock. The prediction and shooting functions are generated C
     # (about 870 kB): a mutant that changes them is compiled afresh, at -O0 (``mutant_cflags``: 4 s instead of about a
     # minute at -O3, the same IEEE arithmetic: no -ffast-math, no FMA on the baseline x86-64 target), the unmutated
     # code once at -O3 into the work folder's cache.
     "mpc": {
         "modules": ["mpc/*.py"],
-        "exclude": ["mpc/bench.py"],
         "tests": ["tests/test_mpc*.py"],
         "mutant_cflags": {"-O3": "-O0"},
     },
     # agents/ and agents/training/ without four kinds of module: agents/plots.py and agents/training/plots.py draw
     # figures (colours, labels, layout; their mutants change a picture no value test pins without restating the drawing
-    # code); agents/training/bench.py is the training-throughput script (its mutants change what is timed and printed);
+    # code); agents/training/bench.py and agents/mpc_bench.py are the training-throughput and MPC solve-time scripts (their
+    # mutants change what is timed and printed);
     # agents/ray_backend.py and agents/training/ray_backend.py hand the same runs to Ray tasks: their only tests
     # (tests/test_ray_backend.py, outside the selection) start a local Ray cluster of several worker processes per test,
     # more than the one core a mutant gets, and compare Ray's metrics with the local backend's, which the selection
@@ -168,8 +168,8 @@ TARGETS = {
     # both cores busy on purpose (the benchmark under load).
     "agents": {
         "modules": ["agents/*.py", "agents/training/*.py"],
-        "exclude": ["agents/plots.py", "agents/training/plots.py", "agents/training/bench.py", "agents/ray_backend.py",
-                    "agents/training/ray_backend.py"],
+        "exclude": ["agents/plots.py", "agents/training/plots.py", "agents/training/bench.py", "agents/mpc_bench.py",
+                    "agents/ray_backend.py", "agents/training/ray_backend.py"],
         "tests": ["tests/test_agents.py", "tests/test_benchmark.py", "tests/test_stats*.py",
                   "tests/test_generalisation_suite.py", "tests/test_rl_*.py", "tests/test_train*.py",
                   "tests/test_lagrangian*.py",
@@ -512,8 +512,8 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m tests.mutation", description=__doc__.split("\n\n")[0])
     p.add_argument("--target", choices=sorted(TARGETS), required=False,
                    help="force: ship/'s force modules; trawl: ship/trawl.py; envs: envs/ (without render.py, bench.py); "
-                        "mpc: mpc/ (without bench.py); agents: agents/ and agents/training/ (without the plots, "
-                        "the training bench and the Ray backends); the module docstring says why")
+                        "mpc: mpc/; agents: agents/ and agents/training/ (without the plots, "
+                        "the training and MPC benches and the Ray backends); the module docstring says why")
     p.add_argument("--planted", action="store_true",
                    help="instead of mutmut: plant the bugs of issue 12's table one by one and run the test meant to catch each")
     p.add_argument("--workdir", type=Path, default=None, help="snapshot folder (default $TMPDIR/trawlgym-mutation/<target>)")

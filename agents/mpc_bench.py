@@ -1,6 +1,9 @@
 """Solve time of the MPC on this machine: one sample = observer update + one real-time iteration + commands.
 
-    python -m mpc.bench --json [--config mpc] [--episodes 4] [--steps 300]
+    python -m agents.mpc_bench --json [--config mpc] [--episodes 4] [--steps 300]
+
+It steers through the agents interface (agents.mpc_controller on the vector env), so it lives in ``agents``, the
+layer above ``mpc`` and ``envs`` (docs/ARCHITECTURE.md).
 
 The MPC steers ``episodes`` trawlers (one at a time, each its own ShipMpc) in the track-keeping environment,
 BF 6-9 in turn with wind, waves and current from the starboard beam (gusty wind: the hardest case for the
@@ -25,10 +28,10 @@ import numpy as np
 
 def run(config: str = "mpc", episodes: int = 4, steps: int = 300, seed: int = 0) -> dict:
     """Run the benchmark; returns the JSON-ready figures (see the module docstring)."""
-    import agents
-    from agents.base import instrument_info, reset_instruments
-    from agents.mpc_controller import MPCController
     from envs.vector import TrackKeepingVectorEnv
+
+    from .base import ControllerContext, instrument_info, reset_instruments
+    from .mpc_controller import MPCController
 
     load_start = os.getloadavg()[0]
     scenarios = ["bf6", "bf7", "bf8", "bf9"]
@@ -41,9 +44,9 @@ def run(config: str = "mpc", episodes: int = 4, steps: int = 300, seed: int = 0)
         env = TrackKeepingVectorEnv(1, config="trackkeeping", time_limit_s=float(steps) + 1.0)
         obs, _ = env.reset(seed=seed + k, options={"weather": {"scenario": scenario, "wind_from_deg": 90.0,
                                                                "wave_from_deg": 90.0, "current_from_deg": 90.0}})
-        ctx = agents.ControllerContext.from_env(env)
+        ctx = ControllerContext.from_env(env)
         started = time.perf_counter()
-        ctl = MPCController(ctx, {"config": config}, "<mpc.bench>")
+        ctl = MPCController(ctx, {"config": config}, "<agents.mpc_bench>")
         if build_s is None:
             build_s = time.perf_counter() - started
         ctl.reset(1)
@@ -93,7 +96,7 @@ def run(config: str = "mpc", episodes: int = 4, steps: int = 300, seed: int = 0)
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m mpc.bench", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m agents.mpc_bench", description=__doc__.split("\n\n")[0])
     parser.add_argument("--config", default="mpc", help="MPC config name (configs/mpc/) or YAML path")
     parser.add_argument("--episodes", type=int, default=4)
     parser.add_argument("--steps", type=int, default=300, help="control intervals per episode")
