@@ -1,6 +1,6 @@
 """KVLCC2 (MMG standard) against an independent implementation of the published equations.
 
-tests/mmg_reference.py integrates the MMG 2015 equations with scipy's adaptive DOP853 (rtol 1e-9) and
+ship/studies/mmg_reference.py integrates the MMG 2015 equations with scipy's adaptive DOP853 (rtol 1e-9) and
 locates every event exactly; the simulator uses its own fixed-step RK4 (substep 0.05 s model, 0.25 s full
 scale) and decides the rudder command at each substep. Bands (issue 12 item 4) are set just above the
 agreement measured on this code:
@@ -19,8 +19,7 @@ import pytest
 
 from ship.studies.manoeuvre import turning, zigzag
 from ship.selfprop import balancing_rps
-
-from . import mmg_reference as ref
+from ship.studies import mmg_reference as ref
 
 TURNING_KEYS = ("advance_L", "transfer_L", "tactical_diameter_L", "turning_diameter_L")
 TURNING_REL = 1e-5  # measured agreement <= 3.7e-6 (module docstring)

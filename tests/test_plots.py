@@ -14,7 +14,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from ship.studies import plots  # noqa: E402
-from ship.studies.manoeuvre import zigzag_overshoots  # noqa: E402
+from ship.studies.overshoot import zigzag_overshoots  # noqa: E402
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 L = 60.0  # m, Lpp

@@ -17,7 +17,7 @@ import math
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Optional
+from typing import Callable
 
 import numpy as np
 
@@ -28,6 +28,7 @@ from ..model import ENVIRONMENT, IDX, STATE, ShipModel, load_model
 from ..selfprop import balancing_rps, self_propulsion
 from ..simulator import Simulator
 from ..xp import numpy_ops
+from .overshoot import first_crossing, heading_change, zigzag_overshoots
 
 
 @dataclass(frozen=True)
@@ -114,23 +115,6 @@ def diagnostics(model: ShipModel, hist: dict, env: np.ndarray) -> dict:
     }
 
 
-def heading_change(hist: dict) -> np.ndarray:
-    """Heading change from the start, unwrapped, rad."""
-    return np.unwrap(hist["psi"]) - hist["psi"][0]
-
-
-def _crossing(values: np.ndarray, level: float, start: int = 0) -> Optional[float]:
-    """Fractional index where ``values`` first reaches ``level`` (rising) after ``start``; None if never."""
-    idx = np.nonzero(values[start:] >= level)[0]
-    if idx.size == 0:
-        return None
-    i = start + idx[0]
-    if i == 0:
-        return 0.0
-    a, b = values[i - 1], values[i]
-    return i - 1 + (level - a) / (b - a)
-
-
 def _at(series: np.ndarray, frac: float) -> float:
     i = int(math.floor(frac))
     if i >= len(series) - 1:
@@ -147,7 +131,7 @@ def turning_indices(hist: dict, lpp: float, sign: float) -> dict:
     along = dx * math.cos(psi0) + dy * math.sin(psi0)
     across = sign * (-dx * math.sin(psi0) + dy * math.cos(psi0))
     out: dict = {}
-    f90, f180 = _crossing(chg, math.pi / 2), _crossing(chg, math.pi)
+    f90, f180 = first_crossing(chg, math.pi / 2), first_crossing(chg, math.pi)
     out["advance_L"] = _at(along, f90) / lpp if f90 is not None else None
     out["transfer_L"] = _at(across, f90) / lpp if f90 is not None else None
     out["tactical_diameter_L"] = _at(across, f180) / lpp if f180 is not None else None
@@ -267,31 +251,6 @@ def zigzag(model: ShipModel, angle_deg: float = 10.0, first: str = "starboard", 
     return res, hist
 
 
-def zigzag_overshoots(hist: dict, angle_deg: float, sign: float) -> list[tuple[float, float]]:
-    """The overshoot angles (deg) of a zig-zag history and the times (s) of their extremes, in order.
-
-    The one definition (ITTC 7.5-04-02-01, IMO MSC.137(76)): the k-th overshoot is the heading change's
-    extreme beyond the k-th check (heading change reaching +angle, -angle, +angle, ... with the first rudder
-    side ``sign`` = +1 starboard, -1 port) up to the next check, minus the angle. An overshoot whose next
-    check the record has not reached is left out.
-    """
-    chg = sign * np.degrees(heading_change(hist))
-    t = hist["t"]
-    out: list[tuple[float, float]] = []
-    check = _crossing(chg, angle_deg)
-    direction = 1.0
-    while check is not None:
-        i_a = int(math.ceil(check))
-        check = _crossing(-direction * chg, angle_deg, i_a)
-        if check is None:
-            break
-        i_b = int(math.ceil(check))
-        i = i_a + int(np.argmax(direction * chg[i_a:i_b]))
-        out.append((float(direction * chg[i] - angle_deg), float(t[i])))
-        direction = -direction
-    return out
-
-
 def zigzag_indices(hist: dict, angle_deg: float, sign: float, lpp: float) -> dict:
     """The first two overshoot angles (deg), their times (s) and the distance to the first check (L).
 
@@ -299,7 +258,7 @@ def zigzag_indices(hist: dict, angle_deg: float, sign: float, lpp: float) -> dic
     """
     out = {"overshoot1_deg": None, "overshoot2_deg": None, "t_overshoot1_s": None, "t_overshoot2_s": None,
            "distance_to_first_check_L": None}
-    first = _crossing(sign * np.degrees(heading_change(hist)), angle_deg)
+    first = first_crossing(sign * np.degrees(heading_change(hist)), angle_deg)
     if first is None:
         return out
     dist = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(hist["x"]), np.diff(hist["y"])))])

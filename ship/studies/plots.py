@@ -43,7 +43,7 @@ import numpy as np  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 
-from .manoeuvre import zigzag_overshoots  # noqa: E402
+from .overshoot import zigzag_overshoots  # noqa: E402
 
 __all__ = [
     "KNOT_M_S",
@@ -489,7 +489,7 @@ def plot_zigzag(
 
     Heading change psi - psi(0) (deg, unwrapped) and rudder angle (deg) are
     drawn on one axes against time (s), with horizontal lines at
-    +/- ``angle_deg``.  Overshoot angles (ship.studies.manoeuvre.zigzag_overshoots)
+    +/- ``angle_deg``.  Overshoot angles (ship.studies.overshoot.zigzag_overshoots)
     are listed in the legend box.
 
     Parameters

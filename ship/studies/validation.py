@@ -23,6 +23,7 @@ from ..model import ModelOptions, ShipModel, load_model
 from ..selfprop import self_propulsion
 from ..simulator import Simulator
 from ..xp import numpy_ops
+from . import mmg_reference as ref
 from . import paper_runs as pr
 from . import plots
 from .bemt_chart import plot_chart
@@ -283,10 +284,6 @@ def _plot_shafts(hist: dict, path: Path) -> None:
 
 
 def kvlcc2_rows(rep: Report, out: Path, progress) -> None:
-    try:
-        from tests import mmg_reference as ref
-    except ImportError:  # installed without the tests folder: no reference column
-        ref = None
     model = load_model("kvlcc2_l7")
     sim = Simulator(model)
     rep.data["kvlcc2_l7"] = {}
@@ -294,26 +291,25 @@ def kvlcc2_rows(rep: Report, out: Path, progress) -> None:
     for side in ("starboard", "port"):
         ours, hist = turning(model, 35.0, side, sim=sim)
         hists[side] = hist
-        theirs = ref.turning(side) if ref else None
+        theirs = ref.turning(side)
         rep.data["kvlcc2_l7"][f"turning_{side}"] = {"ours": ours, "reference": theirs}
         for key, tol in (("advance_L", 0.03), ("tactical_diameter_L", 0.03)):
-            err = None if theirs is None else abs(ours[key] - theirs[key]) / theirs[key]
-            rep.rows.append(Row("K-T", f"KVLCC2 L7 35 deg {side}: {key}", _fmt(theirs[key], 4) + " (ref MMG)" if theirs else "-",
-                                _fmt(ours[key], 4), "within 3 %", None if err is None else err <= tol,
-                                "" if err is None else f"{err * 100:.2f} %"))
+            err = abs(ours[key] - theirs[key]) / theirs[key]
+            rep.rows.append(Row("K-T", f"KVLCC2 L7 35 deg {side}: {key}", _fmt(theirs[key], 4) + " (ref MMG)",
+                                _fmt(ours[key], 4), "within 3 %", err <= tol, f"{err * 100:.2f} %"))
     plots.plot_turning_comparison(hists, model.lpp, model.beam, out / "kvlcc2_l7_turning_35.png", "KVLCC2 L7, 35 deg turning")
     rep.figures.append("kvlcc2_l7_turning_35.png")
     progress.update()
     for angle in (10.0, 20.0):
         for first in ("starboard", "port"):
             ours, hist = zigzag(model, angle, first, sim=sim)
-            theirs = ref.zigzag(angle, first) if ref else None
+            theirs = ref.zigzag(angle, first)
             rep.data["kvlcc2_l7"][f"zigzag_{angle:g}_{first}"] = {"ours": ours, "reference": theirs}
             for key in ("overshoot1_deg", "overshoot2_deg"):
-                err = None if theirs is None else abs(ours[key] - theirs[key])
+                err = abs(ours[key] - theirs[key])
                 rep.rows.append(Row("K-Z", f"KVLCC2 L7 {angle:g}/{angle:g} {first} first: {key}",
-                                    _fmt(theirs[key], 4) + " (ref MMG)" if theirs else "-", _fmt(ours[key], 4),
-                                    "within 1.5 deg", None if err is None else err <= 1.5, "" if err is None else f"{err:.2f} deg"))
+                                    _fmt(theirs[key], 4) + " (ref MMG)", _fmt(ours[key], 4), "within 1.5 deg", err <= 1.5,
+                                    f"{err:.2f} deg"))
             if first == "starboard":
                 name = f"kvlcc2_l7_zigzag_{angle:g}.png"
                 plots.plot_zigzag(hist, angle, out / name, f"KVLCC2 L7 {angle:g}/{angle:g} zig-zag")

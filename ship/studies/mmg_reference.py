@@ -4,7 +4,8 @@ Written from the equations of Yasukawa H. & Yoshimura Y. (2015), "Introduction o
 MMG standard method for ship maneuvering predictions", J Mar Sci Technol 20:37-52,
 as transcribed in the brief and in ``/work/shared/reference/physics.md`` section 3.
 It shares no code with the project's simulator (``ship/``) and uses only numpy,
-scipy and the standard library, so that tests can compare the two.
+scipy and the standard library, so that the KVLCC2 tests (tests/test_kvlcc2.py) and the validation table
+(ship.studies.validation) can compare the two; tests/test_layout.py holds it to importing nothing of the project.
 
 Conventions (those of the paper)
 --------------------------------
@@ -108,8 +109,8 @@ implementations that cite the paper (read for comparison only, nothing copied):
   exactly do not matter (both formulas are continuous there), so the brief's
   "beta_P <= 0" and physics.md's "beta_P < 0" are equivalent.
 
-Sanity figures (results of this module, ``python tests/mmg_reference.py``)
--------------------------------------------------------------------------
+Sanity figures (results of this module, ``python -m ship.studies.mmg_reference``)
+--------------------------------------------------------------------------------
 Balancing propeller rate: L7 11.852 rps (J_P 0.276, K_T 0.206, R_0 = 50.5 N);
 full scale 1.7502 rps (105.0 rpm).
 
