@@ -10,8 +10,10 @@ last observation and ``infos[i]["TimeLimit.truncated"]`` says it was cut by the 
 The step that ends an episode also carries ``infos[i]["episode"]`` = {"r": return, "l": length (steps),
 "t": wall-clock s since the adapter was made, "cost": the episode's summed cost (s overloaded)}, the keys of
 SB3's Monitor (so ``ep_info_buffer`` and the ``rollout/ep_rew_mean`` log work without a VecMonitor; a
-VecMonitor on top replaces it with its own, which knows no episode cost) and ``is_success`` (SB3's
-success-rate log and EvalCallback read it at episode ends).
+VecMonitor on top replaces it with its own, which knows no episode cost, and warns so) and ``is_success`` (SB3's
+success-rate log and EvalCallback read it at episode ends). So ``env_is_wrapped(Monitor)`` is True: SB3's
+``evaluate_policy`` takes the episodes' returns and lengths from ``info["episode"]`` without the "not wrapped
+with a Monitor" warning, also under VecNormalize.
 
 Every ``infos[i]`` carries the instruments of its step (INFO_KEYS): ``cost`` (s of shaft overload),
 ``cross_track_m``, ``corridor_exit``, ``track_end``, ``is_success``, ``overload_time_s`` (episode so far),
@@ -137,4 +139,10 @@ class TrackKeepingSB3VecEnv(VecEnv):
         return [result for _ in self._get_indices(indices)]
 
     def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None) -> list[bool]:
-        return [False for _ in self._get_indices(indices)]
+        """Whether each ship's env is wrapped in ``wrapper_class``: True for SB3's ``Monitor`` alone, whose job the
+        adapter does (every episode end carries ``info["episode"]`` with the raw return, length and time, as a
+        Monitor right around each ship would), so ``evaluate_policy`` reads the episodes from it, unaltered by
+        the wrappers above (VecNormalize's reward scaling), and does not warn; False for any other wrapper."""
+        from stable_baselines3.common.monitor import Monitor
+
+        return [wrapper_class is Monitor for _ in self._get_indices(indices)]

@@ -452,7 +452,8 @@ def test_sb3_adapter_same_step_reset_and_ppo_smoke():
 
     torch.manual_seed(0)
     torch.set_num_threads(1)
-    monitored = VecMonitor(TrackKeepingSB3VecEnv(16, time_limit_s=60))
+    with pytest.warns(UserWarning, match="already wrapped with a `Monitor`"):  # the adapter does a Monitor's job
+        monitored = VecMonitor(TrackKeepingSB3VecEnv(16, time_limit_s=60))  # (env_is_wrapped(Monitor)), replaced here
     monitored.seed(0)
     model = PPO("MlpPolicy", monitored, n_steps=64, batch_size=256, n_epochs=2, seed=0, device="cpu")
     model.set_logger(Logger(folder=None, output_formats=[]))  # a null logger: no SB3-<date> folder in the temp dir

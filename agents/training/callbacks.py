@@ -9,11 +9,18 @@ row of ``curves.csv``.
 ValidationCallback: every ``every_steps`` and at the end, the deterministic policy on the validation seeds
 (agents.training.evaluation); ``eval/*`` to the logger, a row of ``eval.csv``, and the model with its
 normaliser saved to ``best/`` whenever it beats the best so far (evaluation.better).
+
+Checkpointer: every ``every_steps`` env-steps, a save of the run's state (agents.training.runfolder).
+
+A resumed run (train.py --resume) hands each a ``Carry``: the CSV files are appended to, ``time_s`` goes on from
+the training time before, the best validation so far stays the bar, and the periodic ones fire at the next
+multiple of their period after the step count the run resumed at.
 """
 from __future__ import annotations
 
 import csv
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Optional
 
@@ -21,6 +28,7 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
 from envs.config import EnvConfig
+from ship.configbase import ConfigError
 
 from .episodes import FIELDS, summarise
 from .evaluation import better, validate
@@ -30,17 +38,42 @@ CURVE_COLUMNS = ("timesteps", "time_s", "steps_per_s", "episodes", *FIELDS, "lam
 EVAL_COLUMNS = ("timesteps", "time_s", "episodes", *FIELDS, "best")
 
 
-class CsvRows:
-    """Append rows with fixed columns to a CSV file (header written once)."""
+@dataclass(frozen=True)
+class Carry:
+    """What a run carries into its callbacks: ``append`` to the CSV files (a resumed run), the training time
+    before, s (``time_s`` goes on from it), and the best validation result so far and its step count."""
 
-    def __init__(self, path: Path, columns: tuple[str, ...]) -> None:
+    append: bool = False
+    elapsed_s: float = 0.0
+    best: Optional[dict[str, float]] = None
+    best_timesteps: int = 0
+
+
+FRESH = Carry()
+
+
+class CsvRows:
+    """Append rows with fixed columns to a CSV file: a new file gets the header; with ``append`` an existing one
+    (whose header must be ``columns``) is continued. ``count`` is the number of data rows in the file."""
+
+    def __init__(self, path: Path, columns: tuple[str, ...], append: bool = False) -> None:
         self.path, self.columns = Path(path), columns
+        self.count = 0
+        if append and self.path.is_file():
+            with open(self.path, newline="") as fh:
+                rows = list(csv.reader(fh))
+            if not rows or tuple(rows[0]) != columns:
+                raise ConfigError(f"{self.path}: expected the columns {list(columns)} to append to, found "
+                                  f"{rows[0] if rows else 'an empty file'}")
+            self.count = len(rows) - 1
+            return
         with open(self.path, "w", newline="") as fh:
             csv.writer(fh).writerow(columns)
 
     def write(self, row: dict[str, Any]) -> None:
         with open(self.path, "a", newline="") as fh:
             csv.writer(fh).writerow([_fmt(row.get(c, "")) for c in self.columns])
+        self.count += 1
 
 
 def _fmt(v: Any) -> Any:
@@ -54,6 +87,10 @@ class Periodic(BaseCallback):
         super().__init__()
         self.every = int(every_steps)
         self._next = self.every
+
+    def _on_training_start(self) -> None:
+        """The next firing: the first multiple of the period past the step count training starts at."""
+        self._next = (self.num_timesteps // self.every + 1) * self.every
 
     def _on_step(self) -> bool:
         if self.num_timesteps >= self._next:
@@ -86,15 +123,17 @@ class WallLimit(BaseCallback):
 class CurveLogger(Periodic):
     """Training curves from the monitor's finished episodes (module docstring)."""
 
-    def __init__(self, monitor: EpisodeMonitor, path: Path, every_steps: int, shield: Optional[ShieldVecEnv] = None) -> None:
+    def __init__(self, monitor: EpisodeMonitor, path: Path, every_steps: int, shield: Optional[ShieldVecEnv] = None,
+                 carry: Carry = FRESH) -> None:
         super().__init__(every_steps)
-        self.monitor, self.rows = monitor, CsvRows(path, CURVE_COLUMNS)
-        self.shield = shield
+        self.monitor, self.rows = monitor, CsvRows(path, CURVE_COLUMNS, carry.append)
+        self.shield, self.elapsed_s = shield, carry.elapsed_s
         self._t0 = self._t_last = time.perf_counter()
         self._steps_last = 0
         self.last: dict[str, float] = {}
 
     def _on_training_start(self) -> None:
+        super()._on_training_start()
         self._t0 = self._t_last = time.perf_counter()
         self._steps_last = self.num_timesteps
 
@@ -106,7 +145,7 @@ class CurveLogger(Periodic):
         if self.num_timesteps == self._steps_last and self.last:
             return
         now = time.perf_counter()
-        row: dict[str, Any] = {"timesteps": self.num_timesteps, "time_s": now - self._t0,
+        row: dict[str, Any] = {"timesteps": self.num_timesteps, "time_s": self.elapsed_s + now - self._t0,
                                "steps_per_s": (self.num_timesteps - self._steps_last) / max(now - self._t_last, 1e-9)}
         self._t_last, self._steps_last = now, self.num_timesteps
         stats = summarise(self.monitor.drain())
@@ -134,18 +173,19 @@ class ValidationCallback(Periodic):
 
     def __init__(self, config: EnvConfig, seeds: list[int], every_steps: int, path: Path, best_dir: Path,
                  normalizer: Any, shield_margin: Optional[float], cost_limit: Optional[float], settle_s: float,
-                 save: Callable[[Path], None]) -> None:
+                 save: Callable[[Path], None], carry: Carry = FRESH) -> None:
         super().__init__(every_steps)
         self.config, self.seeds = config, list(seeds)
-        self.rows, self.best_dir = CsvRows(path, EVAL_COLUMNS), Path(best_dir)
+        self.rows, self.best_dir = CsvRows(path, EVAL_COLUMNS, carry.append), Path(best_dir)
         self.normalizer, self.shield_margin, self.cost_limit, self.settle_s = normalizer, shield_margin, cost_limit, settle_s
-        self.save = save
+        self.save, self.elapsed_s = save, carry.elapsed_s
         self._t0 = time.perf_counter()
-        self.best: Optional[dict[str, float]] = None
-        self.best_timesteps = 0
+        self.best: Optional[dict[str, float]] = carry.best
+        self.best_timesteps = carry.best_timesteps
         self.history: list[dict[str, float]] = []
 
     def _on_training_start(self) -> None:
+        super()._on_training_start()
         self._t0 = time.perf_counter()
 
     def fire(self) -> None:
@@ -166,10 +206,21 @@ class ValidationCallback(Periodic):
             self.save(self.best_dir)
         for key in FIELDS:
             self.logger.record(f"eval/{key}", result[key])
-        self.rows.write({**result, "timesteps": self.num_timesteps, "time_s": time.perf_counter() - self._t0,
+        self.rows.write({**result, "timesteps": self.num_timesteps, "time_s": self.elapsed_s + time.perf_counter() - self._t0,
                          "best": int(is_best)})
         self.history.append(result)
         return result
 
     def _predict(self, obs: np.ndarray) -> np.ndarray:
         return self.model.predict(obs, deterministic=True)[0]
+
+
+class Checkpointer(Periodic):
+    """Calls ``save()`` (a checkpoint of the run, agents.training.runfolder) every ``every_steps`` env-steps."""
+
+    def __init__(self, every_steps: int, save: Callable[[], None]) -> None:
+        super().__init__(every_steps)
+        self.save = save
+
+    def fire(self) -> None:
+        self.save()

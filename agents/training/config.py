@@ -13,16 +13,19 @@
     constraint: {method: lagrangian, cost_limit: 2.0, ...}       # PPO only: PPO-Lagrangian on info["cost"]
     shield: {enabled: true, margin: 0.05}                         # rpm projection onto the torque-feasible set
     evaluation: {episodes: 32, first_seed: 900000, every_steps: 500000}
+    checkpoint: {every_steps: 500000, replay_buffer: true}        # RUN/checkpoints/latest, for train.py --resume RUN
+    callbacks: [{entry_point: "mypackage.module:MyCallback", kwargs: {...}}]  # SB3 BaseCallbacks of one's own
 
 Unknown keys, an unknown algorithm, a negative cost limit or a constraint on an off-policy algorithm fail at
 load with the file, the dotted key and the reason (ship.configbase.ConfigError).
 """
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional, Union
 
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from ship.configbase import ConfigError, Frozen, parse_mapping, read_yaml, resolve_config_path
 
@@ -139,6 +142,36 @@ class EvaluationSpec(Frozen):
     settle_s: NonNegative = 60.0
 
 
+class CheckpointSpec(Frozen):
+    """Periodic checkpoints (agents.training.checkpoints): every ``every_steps`` env-steps (null: only the final
+    one) the model, its VecNormalize statistics, the best model so far, the row counts of the run's CSV files and,
+    for SAC/TD3 with ``replay_buffer`` true, the replay buffer (buffer_size x (2 observations + action + 3) float32,
+    about 170 MB at 1 M transitions) go into RUN/checkpoints/latest, replacing the previous one; the end of a run
+    writes one too. ``train.py --resume RUN`` continues from it."""
+
+    every_steps: Optional[Count] = 500_000
+    replay_buffer: bool = True
+
+
+ENTRY_POINT = r"^[A-Za-z_]\w*(\.[A-Za-z_]\w*)*:[A-Za-z_]\w*(\.[A-Za-z_]\w*)*$"
+
+
+class CallbackSpec(Frozen):
+    """A user's training callback: ``entry_point`` 'package.module:Class' of a stable-baselines3 BaseCallback
+    subclass, built as ``Class(**kwargs)`` and called after the run's own callbacks (agents.training.user_callbacks;
+    its module is imported from the Python path or the working directory)."""
+
+    entry_point: str
+    kwargs: dict[str, Any] = Field(default_factory=dict)
+
+    @field_validator("entry_point")
+    @classmethod
+    def _entry_point_form(cls, value: str) -> str:
+        if not re.match(ENTRY_POINT, value):
+            raise ValueError(f"{value!r} is not an entry point of the form 'package.module:Class'")
+        return value
+
+
 class _TrainBase(Frozen):
     env: EnvSource = EnvSource()
     n_envs: Count = 64
@@ -151,6 +184,8 @@ class _TrainBase(Frozen):
     normalize: NormalizeSpec = NormalizeSpec()
     shield: ShieldSpec = ShieldSpec()
     evaluation: EvaluationSpec = EvaluationSpec()
+    checkpoint: CheckpointSpec = CheckpointSpec()
+    callbacks: list[CallbackSpec] = Field(default_factory=list)
 
 
 class PPOConfig(_TrainBase):

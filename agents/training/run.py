@@ -1,18 +1,29 @@
-"""One training run into a run folder: env stack, SB3 model, callbacks, learn, save.
+"""One training run into a run folder: env stack, SB3 model, callbacks, learn, save; or the resume of one.
 
 Run folder (``out``):
 
-    config.yaml        the resolved training config (every key, defaults filled in)
-    command.txt        the exact command line; git.txt the revision (and whether the tree had changes)
+    config.yaml        the resolved training config (every key, defaults filled in), under a header saying the
+                       timesteps requested and run (agents.training.runfolder.write_config)
+    command.txt        the exact command line (one line per invocation: the first, then each --resume);
+                       git.txt the revision of the first (and whether the tree had changes)
     spaces.json        observation and action names and shapes the policy was trained for, and its task
     model.zip          the final model; vecnormalize.pkl its normaliser (observation statistics)
     best/              model.zip + vecnormalize.pkl of the best validation result
     curves.csv         training curves (agents.training.callbacks.CURVE_COLUMNS), eval.csv validation rows
-    summary.json       steps, wall time, throughput, load average, best validation result
-    tb/                TensorBoard logs (return, cost, RMS cross-track, success, multiplier)
+    monitor.csv        every training episode in stable-baselines3's Monitor format (results_plotter reads it)
+    checkpoints/latest the last checkpoint (agents.training.runfolder): what train.py --resume continues from
+    summary.json       steps run and requested, wall time, throughput, load average, best validation result,
+                       what stopped it (stopped_by: null, wall_limit or callback) and the segments (invocations)
+    tb/                TensorBoard logs (return, cost, RMS cross-track, success, multiplier; one event file per
+                       invocation, one run)
 
 The env stack: TrackKeepingSB3VecEnv (n_envs ships) -> ShieldVecEnv (if the shield is on) -> EpisodeMonitor ->
 VecNormalize (observations and reward; the cost is read from the infos, never normalised).
+
+A resume loads the checkpoint's model (SB3 ``load``, its step count with it) and normaliser, and the replay buffer
+when the checkpoint has one, and learns the rest of ``timesteps`` with ``reset_num_timesteps=False``: the curves,
+validation rows, monitor rows and TensorBoard steps continue the run's. The ships start fresh episodes from
+seeds of their own (``resume_seeds``), not the first invocation's again.
 """
 from __future__ import annotations
 
@@ -22,16 +33,17 @@ import shlex
 import subprocess
 import sys
 import time
+import warnings
 from pathlib import Path
-from typing import Any, Optional, Union
+from typing import Any, Optional, TextIO, Union
 
 import numpy as np
 import torch as th
-import yaml
 from stable_baselines3 import PPO, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import CallbackList
-from stable_baselines3.common.logger import configure
+from stable_baselines3.common.logger import HumanOutputFormat, Logger, TensorBoardOutputFormat
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.vec_env import VecNormalize
 from torch import nn
@@ -40,14 +52,16 @@ from envs import observations
 from envs.config import EnvConfig, load_env_config
 from envs.sb3 import TrackKeepingSB3VecEnv
 
-from .callbacks import CurveLogger, ValidationCallback, WallLimit
+from .callbacks import Carry, Checkpointer, CurveLogger, ValidationCallback, WallLimit
 from .config import PPOConfig, SACConfig, TD3Config
 from .lagrangian import PPOLagrangian
-from .wrappers import EpisodeMonitor, ShieldVecEnv
+from .runfolder import (MODEL_FILE, NORMALIZER_FILE, REPLAY_FILE, ResumePoint, check_new_run_folder, copy_best,
+                        find_resume_point, remaining_steps, restore_files, write_checkpoint, write_config)
+from .user_callbacks import build_user_callbacks
+from .wrappers import MONITOR_FILE, EpisodeMonitor, MonitorCsv, ShieldVecEnv
 
 AnyConfig = Union[PPOConfig, SACConfig, TD3Config]
 ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU}
-MODEL_FILE, NORMALIZER_FILE = "model.zip", "vecnormalize.pkl"
 
 
 def env_config(cfg: AnyConfig) -> EnvConfig:
@@ -62,11 +76,14 @@ def algorithm_class(cfg: AnyConfig) -> type[BaseAlgorithm]:
     return SAC if isinstance(cfg, SACConfig) else TD3
 
 
-def build_env(cfg: AnyConfig, n_envs: Optional[int] = None):
-    """(VecNormalize-wrapped env, EpisodeMonitor, ShieldVecEnv or None) for a config."""
+def build_env(cfg: AnyConfig, n_envs: Optional[int] = None, normalizer: Optional[Path] = None):
+    """(VecNormalize-wrapped env, EpisodeMonitor, ShieldVecEnv or None) for a config; ``normalizer``: a saved
+    vecnormalize.pkl whose statistics go on (a resumed run) instead of fresh ones."""
     base = TrackKeepingSB3VecEnv(n_envs or cfg.n_envs, env_config(cfg))
     shield = ShieldVecEnv(base, cfg.shield.margin) if cfg.shield.enabled else None
     monitor = EpisodeMonitor(shield if shield is not None else base, cfg.evaluation.settle_s)
+    if normalizer is not None:
+        return VecNormalize.load(str(normalizer), monitor), monitor, shield
     gamma = cfg.hyperparameters.gamma
     norm = VecNormalize(monitor, norm_obs=cfg.normalize.observations, norm_reward=cfg.normalize.rewards,
                         clip_obs=cfg.normalize.clip_obs, clip_reward=cfg.normalize.clip_reward, gamma=gamma)
@@ -112,9 +129,9 @@ def save_policy(model: BaseAlgorithm, env: VecNormalize, folder: Path) -> None:
 
 
 def write_run_header(out: Path, cfg: AnyConfig, command: str, env_cfg: EnvConfig, act_names: tuple[str, ...]) -> None:
-    """config.yaml, command.txt, git.txt and spaces.json of a run folder."""
+    """config.yaml, command.txt, git.txt and spaces.json of a new run folder."""
     out.mkdir(parents=True, exist_ok=True)
-    (out / "config.yaml").write_text(yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False))
+    write_config(out, cfg.model_dump(mode="json"), 0, "running")
     (out / "command.txt").write_text(command + "\n")
     (out / "git.txt").write_text(json.dumps(git_revision(), indent=1) + "\n")
     spaces = {"observation_names": list(observations.NAMES), "action_names": list(act_names),
@@ -123,40 +140,178 @@ def write_run_header(out: Path, cfg: AnyConfig, command: str, env_cfg: EnvConfig
     (out / "spaces.json").write_text(json.dumps(spaces, indent=1) + "\n")
 
 
+def resume_seeds(seed: int, timesteps: int) -> tuple[int, int]:
+    """(generator seed < 2**32, first ship seed >= 2**32) of a run resumed at ``timesteps``: fresh episodes rather
+    than the first invocation's again, and never a seed a config or benchmark suite names (all below 2**32)."""
+    rng, ships = np.random.SeedSequence([int(seed), int(timesteps)]).generate_state(2)
+    return int(rng), (int(ships) + 1) << 32
+
+
+def load_model(cfg: AnyConfig, env: VecNormalize, point: ResumePoint) -> BaseAlgorithm:
+    """The model of a resume point on ``env`` (its step count with it), reseeded, with its replay buffer if saved."""
+    model = algorithm_class(cfg).load(point.folder / MODEL_FILE, env=env, device="cpu")
+    rng_seed, ship_seed = resume_seeds(cfg.seed, point.timesteps)
+    model.set_random_seed(rng_seed)
+    env.seed(ship_seed)
+    if isinstance(model, OffPolicyAlgorithm):
+        if point.replay_buffer is not None:
+            model.load_replay_buffer(point.replay_buffer)
+        else:
+            warnings.warn(f"{point.folder} holds no {REPLAY_FILE} (checkpoint.replay_buffer was false, or the run "
+                          f"predates checkpoints): the resumed {type(model).__name__} starts with an empty replay buffer")
+    return model
+
+
+class _RunTensorBoard(TensorBoardOutputFormat):
+    """SB3's TensorBoard output into a run's event folder; ``purge_step`` (a resume) hides the events the run
+    logged from that step on before it was stopped (past its checkpoint), as TensorBoard's purge does."""
+
+    def __init__(self, folder: str, purge_step: Optional[int] = None) -> None:  # noqa: super().__init__ has no purge_step
+        from torch.utils.tensorboard import SummaryWriter
+
+        self.writer = SummaryWriter(log_dir=folder, purge_step=purge_step)  # as TensorBoardOutputFormat.__init__ does
+        self._is_closed = False
+
+
+def run_logger(folder: Path, console: Optional[TextIO], purge_step: Optional[int] = None) -> Logger:
+    """SB3's logger of a run: TensorBoard into ``folder`` (one folder for the whole run: a resume adds an event
+    file to it) and, given a stream, SB3's console table (format "stdout") at every dump."""
+    formats: list[Any] = [_RunTensorBoard(str(folder), purge_step)]
+    if console is not None:
+        formats.append(HumanOutputFormat(console))
+    return Logger(folder=str(folder), output_formats=formats)
+
+
+class Segment:
+    """This invocation's part of a run: its command, start, git revision and clock, and the run's state so far."""
+
+    def __init__(self, command: str, point: Optional[ResumePoint]) -> None:
+        state = point.state if point is not None else {}
+        self.command, self.start = command, int(state.get("timesteps", 0))
+        self.before_s = float(state.get("wall_s", 0.0))
+        self.previous = list(state.get("segments", []))
+        self.git = git_revision().get("revision")
+        self.t0, self.t_end = time.perf_counter(), None
+
+    def begin(self) -> None:
+        self.t0 = time.perf_counter()
+
+    def end(self) -> None:
+        """Stop the clock (learning is over: the final saves are not training time)."""
+        self.t_end = time.perf_counter()
+
+    def elapsed_s(self) -> float:
+        """Training time of this invocation so far, s."""
+        return (self.t_end if self.t_end is not None else time.perf_counter()) - self.t0
+
+    def segments(self, timesteps: int, stopped_by: Optional[str] = None) -> list[dict[str, Any]]:
+        """The run's invocations, this one last (up to ``timesteps``)."""
+        return [*self.previous, {"command": self.command, "git": self.git, "start_timesteps": self.start,
+                                 "end_timesteps": int(timesteps), "wall_s": self.elapsed_s(), "stopped_by": stopped_by}]
+
+
+def carry_of(point: Optional[ResumePoint]) -> Carry:
+    """What the callbacks carry over from a resume point (nothing for a new run)."""
+    if point is None:
+        return Carry()
+    s = point.state
+    return Carry(append=True, elapsed_s=float(s.get("wall_s", 0.0)), best=s.get("best_validation"),
+                 best_timesteps=int(s.get("best_timesteps") or 0))
+
+
+def prepare_folder(out: Path, cfg: AnyConfig, command: str, point: Optional[ResumePoint], base: TrackKeepingSB3VecEnv) -> None:
+    """A new run's header files, or a resumed run's folder put back to its checkpoint and its command recorded."""
+    if point is None:
+        write_run_header(out, cfg, command, base.venv.config, tuple(base.venv.core.actions.names))
+        return
+    restore_files(point)
+    with open(out / "command.txt", "a") as fh:
+        fh.write(command + "\n")
+    write_config(out, cfg.model_dump(mode="json"), point.timesteps, "running")
+
+
 def train_run(cfg: AnyConfig, out: Union[str, Path], command: Optional[str] = None, progress_bar: bool = False,
-              log_every_steps: Optional[int] = None) -> dict[str, Any]:
-    """Train ``cfg`` into the run folder ``out``; returns the summary (also written to summary.json)."""
+              log_every_steps: Optional[int] = None, console: Optional[TextIO] = None,
+              resume: bool = False) -> dict[str, Any]:
+    """Train ``cfg`` into the run folder ``out`` (missing or empty), or with ``resume`` continue the run there up
+    to ``cfg.timesteps`` in all; returns the summary (also written to summary.json). ``console``: a stream for
+    SB3's console log (None: none). A folder that cannot take the run raises ConfigError before anything is written."""
     out = Path(out)
+    point = find_resume_point(out) if resume else None
+    if point is None:
+        check_new_run_folder(out)
+    steps = remaining_steps(point, cfg.timesteps) if point is not None else cfg.timesteps
+    user_callbacks = build_user_callbacks(cfg.callbacks, str(out / "config.yaml"))
     th.set_num_threads(cfg.torch_threads)
     command = command if command is not None else shlex.join([sys.executable, *sys.argv])
-    env, monitor, shield = build_env(cfg)
-    base = monitor.base
-    write_run_header(out, cfg, command, base.venv.config, tuple(base.venv.core.actions.names))
-    model = build_model(cfg, env)
-    model.set_logger(configure(str(out / "tb"), ["tensorboard"]))
+    env, monitor, shield = build_env(cfg, normalizer=point.folder / NORMALIZER_FILE if point is not None else None)
+    prepare_folder(out, cfg, command, point, monitor.base)
+    monitor.monitor_file = MonitorCsv(out / MONITOR_FILE, env_config(cfg).name)
+    model = build_model(cfg, env) if point is None else load_model(cfg, env, point)
+    model.set_logger(run_logger(out / "tb", console, point.timesteps + 1 if point is not None else None))
+    segment, carry = Segment(command, point), carry_of(point)
     every = log_every_steps or (cfg.hyperparameters.n_steps * cfg.n_envs if isinstance(cfg, PPOConfig) else 64 * cfg.n_envs)
-    curves = CurveLogger(monitor, out / "curves.csv", every, shield)
+    curves = CurveLogger(monitor, out / "curves.csv", every, shield, carry)
     ev = cfg.evaluation
     limit = cfg.constraint.cost_limit if isinstance(cfg, PPOConfig) and cfg.constraint is not None else None
     validation = ValidationCallback(env_config(cfg), list(range(ev.first_seed, ev.first_seed + ev.episodes)),
                                     ev.every_steps, out / "eval.csv", out / "best", env,
                                     cfg.shield.margin if cfg.shield.enabled else None, limit, ev.settle_s,
-                                    lambda folder: save_policy(model, env, folder))
-    load0 = os.getloadavg()
-    t0 = time.perf_counter()
+                                    lambda folder: save_policy(model, env, folder), carry)
+    replay = isinstance(model, OffPolicyAlgorithm) and cfg.checkpoint.replay_buffer
+
+    def state(stopped_by: Optional[str] = None) -> dict[str, Any]:
+        return {"timesteps": int(model.num_timesteps), "wall_s": segment.before_s + segment.elapsed_s(),
+                "best_timesteps": validation.best_timesteps, "best_validation": validation.best,
+                "rows": {"curves.csv": curves.rows.count, "eval.csv": validation.rows.count,
+                         MONITOR_FILE: monitor.monitor_file.count},
+                "replay_buffer": replay, "segments": segment.segments(model.num_timesteps, stopped_by)}
+
+    def save_state(folder: Path) -> None:
+        save_policy(model, env, folder)
+        if replay:
+            model.save_replay_buffer(folder / REPLAY_FILE)
+        copy_best(out, folder)
+
+    def checkpoint(stopped_by: Optional[str] = None, status: str = "running") -> None:
+        write_checkpoint(out, save_state, state(stopped_by))
+        write_config(out, cfg.model_dump(mode="json"), int(model.num_timesteps), status)
+
+    callbacks = [curves, validation]
+    if cfg.checkpoint.every_steps is not None:
+        callbacks.append(Checkpointer(cfg.checkpoint.every_steps, checkpoint))
     wall_limit = WallLimit(cfg.wall_limit_s)
-    model.learn(cfg.timesteps, callback=CallbackList([curves, validation, wall_limit]), progress_bar=progress_bar)
-    wall = time.perf_counter() - t0
+    load0 = os.getloadavg()
+    segment.begin()
+    model.learn(steps, callback=CallbackList([*callbacks, wall_limit, *user_callbacks]), progress_bar=progress_bar,
+                reset_num_timesteps=point is None)
+    segment.end()
     curves.flush()
+    stopped_by = "wall_limit" if wall_limit.stopped else ("callback" if model.num_timesteps < cfg.timesteps else None)
     save_policy(model, env, out)
-    summary = {"algorithm": algorithm_class(cfg).__name__, "timesteps": int(model.num_timesteps), "wall_s": wall,
-               "steps_per_s": model.num_timesteps / wall, "torch_threads": cfg.torch_threads, "n_envs": cfg.n_envs,
-               "seed": cfg.seed, "stopped_by_wall_limit": wall_limit.stopped, "load_average_start": list(load0), "load_average_end": list(os.getloadavg()),
+    checkpoint(stopped_by, stopped_by or "finished")
+    summary = run_summary(cfg, model, state(stopped_by), validation, point, load0)
+    (out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
+    model.logger.close()
+    env.close()
+    return summary
+
+
+def run_summary(cfg: AnyConfig, model: BaseAlgorithm, state: dict[str, Any], validation: ValidationCallback,
+                point: Optional[ResumePoint], load0: tuple[float, float, float]) -> dict[str, Any]:
+    """summary.json of a run: steps run and requested, wall time (s, all invocations), throughput (env-steps/s),
+    what stopped it, the validation results and the invocations (``segments``)."""
+    wall, stopped_by = state["wall_s"], state["segments"][-1]["stopped_by"]
+    summary = {"algorithm": algorithm_class(cfg).__name__, "timesteps": state["timesteps"],
+               "timesteps_requested": cfg.timesteps, "wall_s": wall, "steps_per_s": state["timesteps"] / wall,
+               "torch_threads": cfg.torch_threads, "n_envs": cfg.n_envs, "seed": cfg.seed,
+               "stopped_by_wall_limit": stopped_by == "wall_limit", "stopped_by": stopped_by,
+               "load_average_start": list(load0), "load_average_end": list(os.getloadavg()),
                "best_timesteps": validation.best_timesteps, "best_validation": validation.best,
-               "final_validation": validation.history[-1] if validation.history else None}
+               "final_validation": validation.history[-1] if validation.history else None,
+               "resumed_from": point.timesteps if point is not None else None,
+               "replay_buffer_saved": state["replay_buffer"], "segments": state["segments"]}
     multiplier = getattr(model, "multiplier", None)
     if multiplier is not None:
         summary["final_lambda"] = multiplier.value
-    (out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
-    env.close()
     return summary

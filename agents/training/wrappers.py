@@ -4,16 +4,22 @@
     env = EpisodeMonitor(ShieldVecEnv(base, margin=0.05), settle_s=60)
     env = VecNormalize(env)                        # normalises obs and reward, never the cost
 
-The monitor reads the adapter's per-ship infos (cost, cross_track_m, is_success: envs.sb3.INFO_KEYS).
+The monitor reads the adapter's per-ship infos (cost, cross_track_m, is_success: envs.sb3.INFO_KEYS) and, given
+a ``MonitorCsv``, writes every finished episode to ``monitor.csv`` in stable-baselines3's Monitor format.
 """
 from __future__ import annotations
 
-from typing import Optional
+import json
+import time
+from pathlib import Path
+from typing import Any, Optional, Sequence
 
 import numpy as np
+from stable_baselines3.common.monitor import ResultsWriter
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
 from envs.sb3 import TrackKeepingSB3VecEnv
+from ship.configbase import ConfigError
 
 from ..shield import Projection, RpmShield
 from .episodes import EpisodeStats
@@ -73,17 +79,63 @@ class ShieldVecEnv(VecEnvWrapper):
         return obs, rewards, dones, infos
 
 
+MONITOR_FILE = "monitor.csv"
+MONITOR_EXTRA_KEYS = ("cost", "is_success")  # beside SB3's r, l, t
+
+
+class MonitorCsv:
+    """A run's ``monitor.csv`` in stable-baselines3's Monitor format, one row per finished training episode.
+
+    The first line is ``#{"t_start": <unix s>, "env_id": <env config name>}``, then the header ``r,l,t,cost,is_success``:
+    the episode's raw (unnormalised) return, its length in steps, the wall time of its end in s after t_start,
+    its cost (s of shaft overload) and success; ``stable_baselines3.common.results_plotter.load_results(run)`` and
+    ``ts2xy`` read it. An existing file is appended to under its own header and t_start (a resumed run), the
+    rows written through SB3's own ResultsWriter. ``count``: the data rows in the file.
+    """
+
+    def __init__(self, path: Path, env_id: str) -> None:
+        path = Path(path)
+        if path.is_file():
+            self.t_start, self.count = self._read_existing(path)
+            self.writer = ResultsWriter(str(path), extra_keys=MONITOR_EXTRA_KEYS, override_existing=False)
+        else:
+            self.t_start, self.count = time.time(), 0
+            self.writer = ResultsWriter(str(path), header={"t_start": self.t_start, "env_id": env_id},
+                                        extra_keys=MONITOR_EXTRA_KEYS)
+
+    @staticmethod
+    def _read_existing(path: Path) -> tuple[float, int]:
+        """(t_start of the header, data rows) of an existing monitor file; ConfigError naming it if it is not one."""
+        lines = path.read_text().splitlines()
+        if len(lines) < 2 or not lines[0].startswith("#") or lines[1].split(",")[:3] != ["r", "l", "t"]:
+            raise ConfigError(f"{path}: not a stable-baselines3 monitor file (#{{json header}} then r,l,t,...)")
+        return float(json.loads(lines[0][1:])["t_start"]), len(lines) - 2
+
+    def write(self, episodes: Sequence[dict[str, Any]], success: Sequence[bool]) -> None:
+        """One row per ended episode: ``episodes`` are the adapter's ``info["episode"]`` dicts (r, l, cost)."""
+        t = round(time.time() - self.t_start, 6)
+        for ep, ok in zip(episodes, success):
+            self.writer.write_row({"r": round(float(ep["r"]), 6), "l": int(ep["l"]), "t": t,
+                                   "cost": round(float(ep["cost"]), 6), "is_success": bool(ok)})
+            self.count += 1
+
+    def close(self) -> None:
+        self.writer.close()
+
+
 class EpisodeMonitor(VecEnvWrapper):
     """Per-episode return, cost, length, RMS cross-track after ``settle_s`` and success of the training ships.
 
-    Finished episodes collect in ``finished`` (a list of agents.training.episodes results; callers drain them).
+    Finished episodes collect in ``finished`` (a list of agents.training.episodes results; callers drain them),
+    and go to ``monitor_file`` (a MonitorCsv) when one is set.
     """
 
-    def __init__(self, venv: VecEnv, settle_s: float = 60.0) -> None:
+    def __init__(self, venv: VecEnv, settle_s: float = 60.0, monitor_file: Optional[MonitorCsv] = None) -> None:
         super().__init__(venv)
         self.base = base_env(venv)
         self.stats = EpisodeStats(self.num_envs, settle_s, self.base.venv.core.dt)
         self.finished: list[dict[str, np.ndarray]] = []
+        self.monitor_file = monitor_file
 
     def reset(self) -> np.ndarray:
         self.stats = EpisodeStats(self.num_envs, self.stats.settle_s, self.stats.dt)
@@ -96,8 +148,16 @@ class EpisodeMonitor(VecEnvWrapper):
         self.stats.step(np.asarray(rewards, dtype=np.float64), cost, cross)
         if dones.any():
             ships = np.flatnonzero(dones)
-            self.finished.append(self.stats.finish(ships, np.array([bool(infos[i]["is_success"]) for i in ships])))
+            success = np.array([bool(infos[i]["is_success"]) for i in ships])
+            self.finished.append(self.stats.finish(ships, success))
+            if self.monitor_file is not None:
+                self.monitor_file.write([infos[i]["episode"] for i in ships], success)
         return obs, rewards, dones, infos
+
+    def close(self) -> None:
+        if self.monitor_file is not None:
+            self.monitor_file.close()
+        self.venv.close()
 
     def drain(self) -> list[dict[str, np.ndarray]]:
         """The episodes finished since the last drain."""
