@@ -1,10 +1,13 @@
 """Environment configs: YAML files (configs/envs/) or dicts, loaded into frozen, validated pydantic objects.
 
-A config names the weather scenarios an episode samples from (configs/scenarios/), the track, the
+A config names the weather scenarios an episode samples from (configs/scenarios/), the vessel (``vessel``: a
+name in configs/vessels/ or a YAML path; default the one the scenarios name), the track, the
 corridor, the time limit, the action scaling, the initial-condition spread and the reward weights. Units
 are in the key names (``_m``, ``_deg``, ``_kn``, ``_s``, ``rpm``), SI conversion happens where the
 environment is built. Unknown keys, wrong types, out-of-range values and impossible tracks (a zero-length
-line or segment) fail at load with the source, the dotted key and the reason (DESIGN principle 3).
+line or segment) fail at load with the source, the dotted key and the reason (DESIGN principle 3); an unknown key or
+vessel name lists the valid ones and suggests the closest (ship.configbase). A turn the vessel's gear cannot follow is
+refused when the environment is built (envs.turns, it needs the vessel).
 
 ``load_env_config(source, preset=None, **overrides)``: ``source`` is a shipped name (``trackkeeping_bf9``), a
 path to a YAML file, a mapping, an ``EnvConfig`` or None (the default config); a mapping is merged over
@@ -20,6 +23,7 @@ from typing import Annotated, Any, Literal, Optional, Union
 
 from pydantic import BeforeValidator, Field, field_validator, model_validator
 
+from ship.config import load_vessel_config
 from ship.configbase import (
     ConfigError,
     Frozen,
@@ -58,7 +62,8 @@ class StraightTrack(Frozen):
 
 
 class WaypointTrack(Frozen):
-    """A polyline through ``points_m`` ((north, east) in m, at least two; no zero-length segment)."""
+    """A polyline through ``points_m`` ((north, east) in m, at least two; no zero-length segment). A corner the gear
+    cannot follow (envs.turns, the haul turn's rule) is refused when the environment is built on its vessel."""
 
     kind: Literal["waypoints"]
     points_m: list[tuple[Finite, Finite]] = Field(min_length=2)
@@ -204,11 +209,23 @@ class TaskSpec(Frozen):
     speed: Literal["trawl", "log"] = "trawl"
 
 
+def _path_as_text(value: Any) -> Any:
+    """A pathlib.Path given for a file name, as its text (the config stays plain data)."""
+    return str(value) if isinstance(value, Path) else value
+
+
 class EnvConfig(Frozen):
-    """One environment's configuration (see the module docstring and configs/envs/)."""
+    """One environment's configuration (see the module docstring and configs/envs/).
+
+    vessel: the vessel the environment steps, a name in configs/vessels/ (``trawler_heavy_gear``) or a path to a
+        vessel YAML; None (default): the vessel the scenarios name (they name one, WeatherSpec checks). The scenarios
+        still give the weather and the load models (wind coefficients, current treatment, trawl form); a scenario's
+        ``trawl.pull_t``, when given, still sets the pull, otherwise the vessel's.
+    """
 
     name: str = DEFAULT_CONFIG
     description: str = ""
+    vessel: Annotated[Optional[str], BeforeValidator(_path_as_text)] = None
     weather: WeatherSpec = WeatherSpec()
     track: TrackSpec = StraightTrack()
     speed_kn: Optional[Positive] = None  # trawling speed through the water; default: the vessel's approach speed
@@ -224,9 +241,24 @@ class EnvConfig(Frozen):
     reward: RewardSpec = RewardSpec()
     observation: ObservationSpec = ObservationSpec()
 
+    @field_validator("vessel")
+    @classmethod
+    def _vessel_loads(cls, value: Optional[str]) -> Optional[str]:
+        """An unknown vessel name or a bad vessel file fails here, naming the valid names (ship.configbase)."""
+        if value is not None:
+            try:
+                load_vessel_config(value)
+            except ConfigError as exc:
+                raise ValueError(str(exc)) from None
+        return value
+
     def scenario_configs(self) -> list[ScenarioConfig]:
         """The loaded scenarios of ``weather.scenarios``, in order."""
         return [load_scenario(name) for name in self.weather.scenarios]
+
+    def vessel_source(self) -> str:
+        """The vessel the environment steps (a name or a YAML path): ``vessel``, or the one the scenarios name."""
+        return self.vessel if self.vessel is not None else load_scenario(self.weather.scenarios[0]).vessel
 
 
 # ---------------------------------------------------------------------------------------- loading

@@ -28,7 +28,8 @@ Success (``info["is_success"]``, True only on the last step of an episode, the g
 ship never left the corridor, ends within ``success_cross_track_m`` of the line, and is on time (it passed
 the last waypoint, or it is not behind the schedule).
 
-Nonsense is refused where it is built (DESIGN principle 6): a track segment shorter than the distance the
+Nonsense is refused where it is built (DESIGN principle 6): a turn the gear cannot follow (envs.turns: the haul
+turn's half circle or a waypoint's corner, by one rule), a track segment shorter than the distance the
 ship covers in one control interval at trawling speed, a start spread reaching outside the corridor, a
 current the ship cannot hold the line against, stepping before ``reset()``. Pickling and deep copies drop
 the compiled plant and rebuild it on load (``plant_for``), so a copy steps exactly like its original.
@@ -57,6 +58,7 @@ from .kernel import C_FIELDS, GEAR_SEGMENT_FIELDS, OUT_FIELDS, OUT_IDX, X_FIELDS
 from .schedule import MAX_CURRENT_OVER_SPEED, Schedule, longest_time, steps_for
 from .signals import SIGNALS
 from .track import SEGMENT_FIELDS, Track
+from .turns import check_turns
 from .weather import EpisodeWeather
 
 
@@ -111,7 +113,7 @@ class TrackKeepingCore:
         self.config = config
         self.n = int(n_ships)
         scenarios = config.scenario_configs()
-        self.vessel, self.options = scenarios[0].vessel, options_for(scenarios[0])
+        self.vessel, self.options = config.vessel_source(), options_for(scenarios[0])
         self._attach_plant()
         m = self.model
         self.dt = self.sim.control_interval_s
@@ -173,19 +175,11 @@ class TrackKeepingCore:
         self.model, self.sim, self.kernel = plant.model, plant.sim, plant.kernel
 
     def _check_task(self, current: float, relative: bool, slowest: float) -> None:
-        """ConfigError for a task that cannot be sailed: a segment shorter than one interval's run, a start spread
-        reaching outside the corridor, a current the ship cannot hold the line against."""
+        """ConfigError for a task that cannot be sailed: a turn the gear cannot follow (envs.turns), a segment shorter
+        than one interval's run, a start spread reaching outside the corridor, a current the ship cannot hold the line
+        against."""
         cfg, lengths = self.config, self.track.column["length"]
-        trawl = self.model.trawl
-        if isinstance(cfg.track, HaulTurnTrack) and trawl is not None and trawl.states:
-            # a gear on L of warp behind a towing point on a circle of radius R_t follows on sqrt(R_t^2 - L^2): for
-            # R_t <= L it spirals into the turn and stops (ship/trawl.py; TRAWL's haul-turn analysis)
-            radius = math.hypot(0.5 * cfg.track.spacing_m, trawl.x_tow)
-            if radius <= trawl.warp_length:
-                raise ConfigError(f"key 'track.spacing_m': {cfg.track.spacing_m:g} m spacing turns the towing point on a "
-                                  f"{radius:.0f} m radius, not more than the {trawl.warp_length:g} m of warp out: the gear "
-                                  f"spirals into the turn and stops (sound: radius >= 1.81 x the warp, spacing >= "
-                                  f"{2 * 1.81 * trawl.warp_length:.0f} m, for the doors' 2.5 kn at 3 kn)")
+        check_turns(cfg.track, self.model.trawl)  # a haul turn or a waypoint's corner the gear cannot follow
         shortest, k = float(lengths.min()), int(np.argmin(lengths))
         run = self.speed * self.dt
         if shortest < run:

@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from ship.configbase import did_you_mean
 from ship.model import ENV_IDX, ShipModel
 from ship.scenario import ScenarioConfig, Weather, resolve_weather
 
@@ -66,7 +67,8 @@ class EpisodeWeather:
                              f"got {type(fixed).__name__}")
         unknown = sorted(set(fixed) - set(FIXED_KEYS))
         if unknown:
-            raise ValueError(f"reset option 'weather': unknown keys {unknown}; expected some of {FIXED_KEYS}")
+            raise ValueError(f"reset option 'weather': unknown keys {unknown}; {did_you_mean(unknown[0], FIXED_KEYS)}"
+                             f"expected some of {FIXED_KEYS}")
         names = [sc.name for sc in self.scenarios]
         if "scenario" in fixed and fixed["scenario"] not in names:
             raise ValueError(f"reset option 'weather.scenario': {fixed['scenario']!r} is not one of this config's "

@@ -3,13 +3,16 @@
 Vessel (ship.config), scenario (ship.scenario), environment (envs.config) and controller configs all
 derive from ``Frozen`` (unknown keys forbidden, immutable), load through ``read_yaml`` and
 ``parse_mapping``, and report problems as ``ConfigError`` naming the file, the dotted key and the reason
-(DESIGN principle 3).
+(DESIGN principle 3). An unknown key or name is reported with the valid ones and the closest of them
+(``did_you_mean``: "did you mean 'corridor_half_width_lpp'?").
 """
 from __future__ import annotations
 
 import copy
+import difflib
+import types
 from pathlib import Path
-from typing import Any, Callable
+from typing import Annotated, Any, Callable, Iterable, Literal, Mapping, Optional, Union, get_args, get_origin
 
 import yaml
 from pydantic import BaseModel, ConfigDict, ValidationError
@@ -27,15 +30,86 @@ class Frozen(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
-def format_validation_error(path: Path | str, err: ValidationError, tags: tuple[str, ...] = ()) -> str:
-    """One line per problem: '<file>: key '<dotted.key>': <reason>'; the discriminated-union ``tags`` left out of keys."""
+def did_you_mean(name: str, choices: Iterable[str]) -> str:
+    """"did you mean '<closest>'? " for the one of ``choices`` closest to ``name`` (difflib, ratio >= 0.6), else ""."""
+    close = difflib.get_close_matches(str(name), [str(c) for c in choices], n=1)
+    return f"did you mean '{close[0]}'? " if close else ""
+
+
+def unknown_key_reason(name: str, valid: Optional[list[str]]) -> str:
+    """The reason of an unknown key ``name`` among the ``valid`` keys (None: not known here)."""
+    if not valid:
+        return "unknown key"
+    return f"unknown key; {did_you_mean(name, valid)}valid keys: {valid}"
+
+
+def _members(annotation: Any) -> list[Any]:
+    """The alternatives of a type annotation: Annotated, Optional and Union unwrapped."""
+    origin = get_origin(annotation)
+    if origin is Annotated:
+        return _members(get_args(annotation)[0])
+    if origin is Union or origin is types.UnionType:
+        return [m for arg in get_args(annotation) for m in _members(arg)]
+    return [annotation]
+
+
+def _is_model(annotation: Any) -> bool:
+    return isinstance(annotation, type) and issubclass(annotation, BaseModel)
+
+
+def _carries_tag(model: type[BaseModel], tag: str) -> bool:
+    """Whether a field of ``model`` is a Literal holding ``tag`` (the member a discriminated union's tag selects)."""
+    return any(get_origin(f.annotation) is Literal and tag in get_args(f.annotation) for f in model.model_fields.values())
+
+
+def _child(annotation: Any, part: Any) -> Any:
+    """The annotation one step down a pydantic error location: a field of a model, the member a union's tag selects,
+    an item of a list or tuple, a value of a mapping; None where the location leaves what is known."""
+    members = _members(annotation)
+    models = [m for m in members if _is_model(m)]
+    if isinstance(part, str):
+        tagged = [m for m in models if _carries_tag(m, part)] if len(models) > 1 else []
+        if len(tagged) == 1:
+            return tagged[0]
+        for m in models:
+            if part in m.model_fields:
+                return m.model_fields[part].annotation
+    for m in members:
+        origin, args = get_origin(m), get_args(m)
+        if origin in (list, tuple, set, frozenset) and isinstance(part, int) and args:
+            return args[0]
+        if origin in (dict, Mapping) and len(args) == 2:
+            return args[1]
+    return None
+
+
+def valid_keys(model: type[BaseModel], loc: tuple) -> Optional[list[str]]:
+    """The keys the mapping at pydantic location ``loc`` (the unknown key's parent) accepts, sorted; None if unknown."""
+    node: Any = model
+    for part in loc:
+        node = _child(node, part)
+        if node is None:
+            return None
+    models = [m for m in _members(node) if _is_model(m)]
+    if len(models) != 1:
+        return None
+    return sorted(f.alias or name for name, f in models[0].model_fields.items())
+
+
+def format_validation_error(path: Path | str, err: ValidationError, tags: tuple[str, ...] = (),
+                            model: Optional[type[BaseModel]] = None) -> str:
+    """One line per problem: '<file>: key '<dotted.key>': <reason>'; the discriminated-union ``tags`` left out of keys.
+
+    An unknown key's reason lists the valid keys at its place and the closest of them, when ``model`` (the config
+    class validated) is given."""
     lines = []
     hidden = set(tags)
     for e in err.errors():
         key = ".".join(str(p) for p in e["loc"] if not (isinstance(p, str) and p in hidden))
         reason = e["msg"]
         if e["type"] == "extra_forbidden":
-            reason = "unknown key"
+            valid = valid_keys(model, tuple(e["loc"][:-1])) if model is not None else None
+            reason = unknown_key_reason(str(e["loc"][-1]), valid)
         lines.append(f"{path}: key '{key}': {reason}")
     return "\n".join(lines)
 
@@ -55,7 +129,9 @@ def resolve_config_path(kind: str, name_or_path: str | Path) -> Path:
         return candidate
     path = CONFIG_ROOT / kind / f"{name_or_path}.yaml"
     if not path.is_file():
-        raise ConfigError(f"unknown {label} '{name_or_path}': expected one of {available(kind)} or a path to a .yaml file")
+        names = available(kind)
+        raise ConfigError(f"unknown {label} '{name_or_path}': {did_you_mean(str(name_or_path), names)}expected one of "
+                          f"{names} or a path to a .yaml file")
     return path
 
 
@@ -75,7 +151,7 @@ def parse_mapping(model: type[BaseModel], data: Any, source: str, what: str, tag
     try:
         return model.model_validate(data)
     except ValidationError as exc:
-        raise ConfigError(format_validation_error(source, exc, tags)) from None
+        raise ConfigError(format_validation_error(source, exc, tags, model)) from None
 
 
 def merge_over(base: dict, overrides: dict, whole: Callable[[str, Any], bool] | None = None) -> dict:

@@ -126,7 +126,8 @@ TARGETS = {
         "modules": ["envs/*.py"],
         "exclude": ["envs/render.py", "envs/bench.py"],
         "tests": ["tests/test_env_values.py", "tests/test_env_task.py", "tests/test_env_defects.py",
-                  "tests/test_env_tools.py", "tests/test_envs.py", "tests/test_env_contracts.py"],
+                  "tests/test_env_tools.py", "tests/test_envs.py", "tests/test_env_contracts.py",
+                  "tests/test_track_turns.py", "tests/test_env_vessel.py"],
         "deselect": [
             *(f"tests/test_env_defects.py::test_along_track_and_waypoint_distance_stay_in_range[trawlgym/TrackKeeping-{p}-v0]"
               for p in ("BF6", "BF7", "BF8", "PaperCombinedBF6", "PaperCombinedBF7", "PaperCombinedBF8",

@@ -1,7 +1,9 @@
-"""Vessel configs: they load, the assumed values follow their stated sources, bad files fail clearly."""
+"""Vessel configs: they load, the assumed values follow their stated sources, bad files fail clearly; an unknown key
+or name in any config suggests the closest valid one (issue 20)."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import pytest
 import yaml
@@ -125,3 +127,85 @@ def test_ittc_resistance_needs_the_wetted_surface(tmp_path):
     r0_hull = load_vessel_config("kvlcc2_l7").hull
     assert r0_hull.resistance.model == "r0" and r0_hull.wetted_surface_m2 is None
     assert build_hull(r0_hull, 1000.0, 1.14e-6).g.wetted_surface is None
+
+
+# ------------------------------------------------------------------------------------------- "did you mean" (issue 20)
+# An unknown key in any config (pydantic's extra=forbid, through ship.configbase.parse_mapping) names the key, lists the
+# valid keys at its place and suggests the closest; an unknown shipped name does the same. The valid keys are checked
+# against the shipped YAML files, read here with yaml.
+CONFIGS = Path(__file__).resolve().parent.parent / "configs"
+
+
+def _shipped(kind: str, name: str) -> dict:
+    """A shipped config file as plain YAML (configs/<kind>/<name>.yaml)."""
+    return yaml.safe_load((CONFIGS / kind / f"{name}.yaml").read_text(encoding="utf-8"))
+
+
+def test_an_unknown_env_key_suggests_the_closest_and_lists_the_valid_ones():
+    from envs.config import load_env_config
+
+    with pytest.raises(ConfigError) as err:
+        load_env_config("trackkeeping", corridor_halfwidth=3.0)
+    message = str(err.value)
+    assert "key 'corridor_halfwidth': unknown key; did you mean 'corridor_half_width_lpp'? valid keys: [" in message
+    listed = message.split("valid keys: ", 1)[1]
+    for key in _shipped("envs", "trackkeeping"):  # every key the shipped full config uses is a valid one
+        assert f"'{key}'" in listed, key
+    assert "'vessel'" in listed
+
+
+def test_an_unknown_key_inside_a_track_lists_that_kind_s_keys():
+    """The track is a union tagged by ``kind``: a haul turn's typo lists the haul turn's keys, not the waypoints'."""
+    from envs.config import load_env_config
+
+    with pytest.raises(ConfigError) as err:
+        load_env_config(None, track={"kind": "haul_turn", "spacing": 2000.0})
+    message = str(err.value)
+    assert "key 'track.spacing': unknown key; did you mean 'spacing_m'?" in message
+    listed = message.split("valid keys: ", 1)[1]
+    assert all(f"'{key}'" in listed for key in _shipped("envs", "trackkeeping_haul_turn")["track"])
+    assert "'points_m'" not in listed
+    with pytest.raises(ConfigError, match=r"key 'reward\.weights\.progres': unknown key; did you mean 'progress'\?"):
+        load_env_config(None, reward={"weights": {"progres": 1.0}})
+
+
+def test_an_unknown_vessel_key_suggests_and_a_far_one_only_lists(tmp_path):
+    data = vessel_dict("trawler")
+    data["trawl"]["warp_length"] = 500.0
+    path = tmp_path / "typo.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError, match=rf"^{path}: key 'trawl\.warp_length': unknown key; did you mean "
+                                          r"'warp_length_m'\? valid keys: \[.*'warp_length_m'"):
+        load_vessel_config(path)
+    data = vessel_dict("trawler")
+    data["hull"]["zzzz"] = 1.0
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError) as err:
+        load_vessel_config(path)
+    assert "key 'hull.zzzz': unknown key; valid keys: [" in str(err.value) and "did you mean" not in str(err.value)
+    assert all(f"'{key}'" in str(err.value) for key in _shipped("vessels", "trawler")["hull"])
+
+
+def test_an_unknown_name_suggests_the_closest_shipped_one():
+    with pytest.raises(ConfigError, match=r"unknown vessel 'trawler_heavy': did you mean 'trawler_heavy_gear'\? expected "
+                                          r"one of \["):
+        load_vessel_config("trawler_heavy")
+    with pytest.raises(ConfigError) as err:
+        load_vessel_config("catamaran")
+    assert "did you mean" not in str(err.value)
+
+
+def test_did_you_mean_is_difflib_s_closest():
+    from ship.configbase import did_you_mean
+
+    assert did_you_mean("corridor_halfwidth", ["speed_kn", "corridor_half_width_lpp", "time_limit_s"]) == \
+        "did you mean 'corridor_half_width_lpp'? "
+    assert did_you_mean("xyz", ["speed_kn", "corridor_half_width_lpp"]) == ""
+
+
+def test_an_unknown_reset_weather_key_suggests_the_closest():
+    from envs import TrackKeepingEnv
+
+    with pytest.raises(ValueError, match=r"reset option 'weather': unknown keys \['scenarion'\]; did you mean 'scenario'\? "
+                                         r"expected some of \('scenario', "):
+        TrackKeepingEnv().reset(options={"weather": {"scenarion": "bf9"}})

@@ -110,8 +110,10 @@ def test_vector_env_pickles_mid_episode():
 @pytest.mark.parametrize("overrides, message", [
     ({"track": {"kind": "haul_turn", "spacing_m": 1.0}}, "key 'track.spacing_m': 1 m spacing .* the gear spirals"),
     ({"track": {"kind": "haul_turn", "spacing_m": 900.0}}, "key 'track.spacing_m': 900 m spacing .* the gear spirals"),
-    ({"track": {"kind": "waypoints", "points_m": [[0, 0], [300, 0], [300, 0.01]]}},
+    ({"track": {"kind": "waypoints", "points_m": [[0, 0], [300, 0], [300.01, 0]]}},
      "key 'track.points_m': track segment 1 is 0.01 m long, shorter than the 1.54 m"),
+    ({"track": {"kind": "waypoints", "points_m": [[0, 0], [300, 0], [300, 0.01]]}},
+     r"key 'track.points_m': the 90 deg course change at waypoint 1 leaves room for a turn of at most 0.01 m radius"),
     ({"track": {"kind": "straight", "length_m": 0.5}}, "key 'track.length_m': track segment 0 is 0.5 m long"),
     ({"initial": {"cross_track_m": 200.0}}, "key 'initial.cross_track_m': a start up to 200 m .*half-width 157.2 m"),
     ({"time_limit_s": True}, "key 'time_limit_s': .*a number is expected, got the boolean True"),

@@ -150,11 +150,12 @@ def test_observation_port_side_current_and_clip(calm, backend):
 
 
 def test_next_turn_sign_to_starboard(calm):
-    """North then east is a 90 deg turn to starboard: next_turn = +0.5 on the first leg; the mirror track gives -0.5."""
-    for east, expected in ((100.0, 0.5), (-100.0, -0.5)):
-        core = make_core(calm, track={"kind": "waypoints", "points_m": [[0, 0], [300, 0], [300, east]]})
-        s = hand_state(core, x=50.0, u=V, n=units.rpm_to_rps(88.0))
-        o = evaluate(core, "compiled", s, s, 49.0, 50.0, calm_env(core))
+    """North then east is a 90 deg turn to starboard: next_turn = +0.5 on the first leg; the mirror track gives -0.5.
+    Legs of 600 m leave the corner room for a 600 m radius, one the gear follows (envs.turns: more than 498 m)."""
+    for east, expected in ((600.0, 0.5), (-600.0, -0.5)):
+        core = make_core(calm, track={"kind": "waypoints", "points_m": [[0, 0], [600, 0], [600, east]]})
+        s = hand_state(core, x=350.0, u=V, n=units.rpm_to_rps(88.0))
+        o = evaluate(core, "compiled", s, s, 349.0, 350.0, calm_env(core))
         assert o["obs_next_turn"] == pytest.approx(expected, abs=1e-12)
         assert o["obs_waypoint_distance"] == pytest.approx(250.0 / 500.0, abs=1e-12)
 

@@ -4,6 +4,7 @@
 # Every key not given takes its default (envs/config.py); this file shows the main ones.
 name: trackkeeping
 description: Straight 1500 m trawl line (3 warp lengths), BF 6-9, random directions
+vessel: null                 # null: the scenarios' (trawler); a name in configs/vessels/ or a vessel .yaml replaces it
 weather:
   scenarios: [bf6, bf7, bf8, bf9]
   random_directions: true
