@@ -21,8 +21,8 @@ Every ``infos[i]`` carries the instruments of its step (INFO_KEYS): ``cost`` (s 
 list of per-ship dicts: building it is the one Python loop over ships per step, imposed by SB3's interface
 (written as dict displays, the fastest Python has: about 1 ms for 1024 ships).
 
-Rendering: ``get_images()`` draws every ship (one renderer, a few ms a frame each), so SB3's ``render()``
-tiles them in a grid and ``VecVideoRecorder`` records that grid; record with a small N. Rewards are float32,
+Rendering: ``get_images()`` draws every ship (one renderer, one frame each: ``python -m envs.bench`` times one), so
+SB3's ``render()`` tiles them in a grid and ``VecVideoRecorder`` records that grid; record with a small N. Rewards are float32,
 as SB3's own vector envs give them.
 """
 from __future__ import annotations

@@ -19,6 +19,7 @@ reward), ``rewards`` (each weighted reward term), ``is_success`` (at the episode
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from pathlib import Path
 from typing import Any, Optional, Union
 
@@ -29,6 +30,7 @@ from gymnasium.envs.registration import EnvSpec
 
 from .config import EnvConfig, load_env_config
 from .core import TrackKeepingCore
+from .overlays import OverlayHost, Overlays
 
 _SHIP = np.zeros(1, dtype=np.intp)
 RESET_OPTIONS = ("weather",)
@@ -67,8 +69,11 @@ class LimitedSpec:
         self._spec = value
 
 
-class TrackKeepingEnv(LimitedSpec, gym.Env[np.ndarray, np.ndarray]):
-    """Track keeping with rudder, rpm and bow azimuth thruster under a shaft-overload cost (see module docstring)."""
+class TrackKeepingEnv(OverlayHost, LimitedSpec, gym.Env[np.ndarray, np.ndarray]):
+    """Track keeping with rudder, rpm and bow azimuth thruster under a shaft-overload cost (see module docstring).
+
+    ``set_overlay(name, north_m, east_m)`` draws a path (m, earth frame) over the episode's frames, e.g. a controller's
+    predicted path (envs.overlays; cleared at reset)."""
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
 
@@ -83,6 +88,7 @@ class TrackKeepingEnv(LimitedSpec, gym.Env[np.ndarray, np.ndarray]):
         clip = self.config.observation.clip
         self.observation_space = spaces.Box(-clip, clip, (self.core.n_obs,), dtype=np.float32)
         self._renderer = None
+        self.overlays = Overlays(1)
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None) -> tuple[np.ndarray, dict]:
         """A new episode; ``options={"weather": {...}}`` fixes its weather (envs.weather.FIXED_KEYS, any subset)."""
@@ -90,6 +96,7 @@ class TrackKeepingEnv(LimitedSpec, gym.Env[np.ndarray, np.ndarray]):
         fixed = check_options(options)
         self.core.rngs[0] = self.np_random
         info = info_row(self.core.reset(_SHIP, None if fixed is None else [fixed]), 0)
+        self._forget()
         if self.render_mode == "human":
             self.render()
         return self.core.obs[0].copy(), info
@@ -107,12 +114,13 @@ class TrackKeepingEnv(LimitedSpec, gym.Env[np.ndarray, np.ndarray]):
     def render(self) -> Optional[np.ndarray]:
         """The frame of the present state (one frame per control interval: call it after every step for a video)."""
         if self.render_mode is None:
-            gym.logger.warn("render() called with render_mode None: pass render_mode='rgb_array' or 'human' to gym.make")
+            warnings.warn("render() called with render_mode None: pass render_mode='rgb_array' or 'human' to gym.make",
+                          UserWarning, stacklevel=2)  # plain: gymnasium's logger.warn adds terminal colour codes
             return None
         if self._renderer is None:
             from .render import Renderer
 
-            self._renderer = Renderer(self.core, human=self.render_mode == "human")
+            self._renderer = Renderer(self.core, human=self.render_mode == "human", overlays=self.overlays)
         frame = self._renderer.draw(0)
         return frame if self.render_mode == "rgb_array" else None
 

@@ -37,6 +37,7 @@ from gymnasium.vector.utils import batch_space
 
 from .config import EnvConfig, load_env_config
 from .core import TrackKeepingCore
+from .overlays import OverlayHost, Overlays
 from .track_keeping import LimitedSpec, check_options
 
 
@@ -58,8 +59,11 @@ def _select(info: dict[str, Any], rows: np.ndarray, into: dict[str, Any]) -> Non
             into[key][rows] = value
 
 
-class TrackKeepingVectorEnv(LimitedSpec, VectorEnv):
-    """N ships of one config stepped together; see the module docstring for seeding, autoreset and info."""
+class TrackKeepingVectorEnv(OverlayHost, LimitedSpec, VectorEnv):
+    """N ships of one config stepped together; see the module docstring for seeding, autoreset and info.
+
+    ``set_overlay(name, north_m, east_m, ship=i)`` draws a path (m, earth frame) over ship i's frames, e.g. a
+    controller's predicted path (envs.overlays; cleared when that ship's episode resets)."""
 
     metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP, "render_fps": 10}
 
@@ -85,6 +89,7 @@ class TrackKeepingVectorEnv(LimitedSpec, VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self._pending = np.zeros(self.num_envs, dtype=bool)  # NEXT_STEP: ships to reset on the next step
         self._renderer = None
+        self.overlays = Overlays(self.num_envs)
 
     # ------------------------------------------------------------------ reset
     def _seeds(self, seed: Union[int, Sequence[Optional[int]], None]) -> list[Optional[int]]:
@@ -110,6 +115,7 @@ class TrackKeepingVectorEnv(LimitedSpec, VectorEnv):
             if s is not None:
                 self.core.seed(i, s)
         info = self.core.reset(np.arange(self.num_envs), None if fixed is None else list(fixed))
+        self._forget()
         self._pending = np.zeros(self.num_envs, dtype=bool)
         return self.core.obs.copy(), with_masks(info, np.ones(self.num_envs, dtype=bool))
 
@@ -129,6 +135,7 @@ class TrackKeepingVectorEnv(LimitedSpec, VectorEnv):
             if pending.any():  # these ships start their new episode now instead of stepping
                 rows = np.flatnonzero(pending)
                 reset_info = self.core.reset(rows)
+                self._forget(rows)
                 _select(self.core.rest_info(rows), rows, info)
                 reward[rows] = 0.0
                 terminated[rows] = truncated[rows] = False
@@ -142,13 +149,15 @@ class TrackKeepingVectorEnv(LimitedSpec, VectorEnv):
                 for r in rows:  # gymnasium's layout: an object array of the ended ships' observations
                     final_obs[r] = res.obs[r].copy()
                 reset_info = self.core.reset(rows)
+                self._forget(rows)
                 masked.update(final_obs=final_obs, _final_obs=done, final_info=with_masks(info, done), _final_info=done)
                 masked.update(with_masks(_spread(reset_info, rows, self.num_envs), done))
         return self.core.obs, reward, terminated, truncated, masked
 
     def render(self) -> Optional[tuple[np.ndarray, ...]]:
         """rgb_array: the frame of every ship (gymnasium's vector convention), one frame per control interval; each
-        costs one Renderer.draw (envs.render: a few ms), so render a small batch, or ``render_ships``."""
+        costs one Renderer.draw (envs.render; ``python -m envs.bench`` measures it), so render a small batch, or
+        ``render_ships``."""
         if self.render_mode is None:
             return None
         return self.render_ships(range(self.num_envs))
@@ -158,7 +167,7 @@ class TrackKeepingVectorEnv(LimitedSpec, VectorEnv):
         if self._renderer is None:
             from .render import Renderer
 
-            self._renderer = Renderer(self.core, human=False)
+            self._renderer = Renderer(self.core, human=False, overlays=self.overlays)
         return tuple(self._renderer.draw(int(i)) for i in ships)
 
     def close_extras(self, **kwargs: Any) -> None:

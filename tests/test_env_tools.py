@@ -4,7 +4,6 @@ only draw. These pin what the mutation score (tests/mutation.py --target envs) f
 from __future__ import annotations
 
 import json
-import re
 import time
 
 import gymnasium as gym
@@ -188,8 +187,8 @@ def test_renderers_are_closed_and_remade():
     assert env._renderer is None and np.array_equal(env.render(), frame)  # made again, same state, same frame
     with pytest.warns(UserWarning) as record:
         assert envs.TrackKeepingEnv().render() is None
-    plain = re.sub(r"\x1b\[[0-9;]*m", "", str(record[0].message))  # gymnasium colours its warnings
-    assert plain == "WARN: render() called with render_mode None: pass render_mode='rgb_array' or 'human' to gym.make"
+    # plain text (gymnasium's logger.warn would add terminal colour codes: tests/test_env_render.py)
+    assert str(record[0].message) == "render() called with render_mode None: pass render_mode='rgb_array' or 'human' to gym.make"
     assert TrackKeepingVectorEnv(1).render() is None
 
 
