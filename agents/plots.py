@@ -20,11 +20,20 @@ condition. With a reference condition it also gets
 
     degradation.png        per BF, each condition's mean RMS cross-track error over the same controller's in the
                            reference condition (log scale; 1 = no degradation), one bar per controller
+
+The summary plots (metrics_by_bf, tradeoff, degradation) are redrawn from a results folder's summary.json, without
+rerunning its episodes (the README's figures in docs/figures are made so):
+
+    python -m agents.plots results/main --out docs/figures --prefix benchmark_
 """
 from __future__ import annotations
 
+import argparse
+import json
+import math
+import sys
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Callable, Optional, Sequence
 
 import numpy as np
 
@@ -106,7 +115,7 @@ def metric_bars(summary: Sequence[dict], path: Path, metrics: Sequence[str] = TA
     composite = len(groups[0]) == 2
     cols = 2 if composite else 4
     rows = int(np.ceil(len(metrics) / cols))
-    width_in = max(4.2, 0.6 * len(groups)) if composite else 4.2
+    width_in = max(4.2, 1.1 * len(groups)) if composite else 4.2  # room for a condition's name under each group
     fig, axes = plt.subplots(rows, cols, figsize=(width_in * cols, 3.0 * rows), squeeze=False)
     width = 0.8 / max(len(controllers), 1)
     for ax, name in zip(axes.flat, metrics):
@@ -237,3 +246,50 @@ def write_all(out: Path, runs: Sequence[ControllerRun], summary: Sequence[dict])
         paths.append(out / "degradation.png")
         degradation(summary, paths[-1])
     return paths
+
+
+def summary_rows(results: Path) -> list[dict]:
+    """The summary rows of a results folder, from the summary.json agents.results wrote (its nulls back to NaN)."""
+    data = json.loads((Path(results) / "summary.json").read_text(encoding="utf-8"))
+    return [{k: (math.nan if v is None else v) for k, v in row.items()} for row in data["rows"]]
+
+
+def redraw(results: Path, out: Path, prefix: str = "") -> list[Path]:
+    """The summary plots of ``results`` (metrics_by_bf, tradeoff and, with a reference condition, degradation) drawn
+    into ``out`` as ``<prefix><name>.png``; returns the paths."""
+    summary = summary_rows(results)
+    if not summary:
+        raise ValueError(f"{Path(results) / 'summary.json'}: no rows")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [out / f"{prefix}metrics_by_bf.png", out / f"{prefix}tradeoff.png"]
+    metric_bars(summary, paths[0])
+    tradeoff(summary, paths[1])
+    if "reference" in summary[0]:
+        paths.append(out / f"{prefix}degradation.png")
+        degradation(summary, paths[-1])
+    return paths
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m agents.plots",
+                                description="Redraw a results folder's summary plots from its summary.json.")
+    p.add_argument("results", help="a folder evaluate.py --out wrote (it reads summary.json)")
+    p.add_argument("--out", required=True, help="folder for the PNGs (created)")
+    p.add_argument("--prefix", default="", help="file name prefix, e.g. benchmark_ (default: none)")
+    args = p.parse_args(argv)
+    try:
+        paths = redraw(Path(args.results), Path(args.out), args.prefix)
+    except FileNotFoundError as exc:
+        print(f"error: {exc.filename}: no such file (give a folder evaluate.py --out wrote)", file=sys.stderr)
+        return 2
+    except (ValueError, KeyError, TypeError) as exc:  # json.JSONDecodeError is a ValueError
+        print(f"error: {Path(args.results) / 'summary.json'}: not a benchmark summary ({exc!r})", file=sys.stderr)
+        return 2
+    for path in paths:
+        print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
