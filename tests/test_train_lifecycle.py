@@ -23,6 +23,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 from agents.training.cli import main
 from agents.training.config import parse_train_config
+from agents.training.export import main as export_main
 from agents.training.run import train_run
 from ship.configbase import ConfigError
 
@@ -195,6 +196,13 @@ def test_a_resumed_sac_has_the_replay_buffer_it_was_saved_with(tmp_path):
         assert pickle.load(fh).size() == 128  # the resumed transitions added to the saved ones
 
 
+def test_the_python_resume_refuses_a_changed_config(finished):
+    data = yaml.safe_load((finished[0] / "config.yaml").read_text())
+    changed = parse_train_config(dict(data, timesteps=512, n_envs=4, seed=9), "<test>")
+    with pytest.raises(ConfigError, match=r"differs from its config.yaml in \['n_envs', 'seed'\]"):
+        train_run(changed, finished[0], "test", resume=True)
+
+
 def test_a_finished_run_without_checkpoints_resumes_from_its_final_model(finished, tmp_path):
     run = copy_run(finished[0], tmp_path)  # as a run folder written before checkpoints existed
     shutil.rmtree(run / "checkpoints")
@@ -209,6 +217,7 @@ def test_a_finished_run_without_checkpoints_resumes_from_its_final_model(finishe
     (["--resume", "{tmp}/nowhere"], "{tmp}/nowhere is not a folder"),
     (["--resume", "{tmp}"], "{tmp} is not a train.py run folder: it has no config.yaml"),
     (["--resume", "{bare}"], "run folder {bare} cannot be resumed: it has no checkpoint"),
+    (["--resume", "{policy}"], "{policy} is a policy folder (agents.training.export; selected.txt names the run"),
     (["--resume", "{run}"], "has made 256 env-steps and its timesteps is 256: give a larger total"),
     (["--resume", "{run}", "--set", "n_envs=4"], "only ['timesteps', 'wall_limit_s'] may change when resuming"),
     (["--resume", "{run}", "--config", "ppo"], "argument --config: not with --resume"),
@@ -219,7 +228,9 @@ def test_resume_errors_name_the_folder_and_what_is_missing(finished, tmp_path, c
     bare = tmp_path / "bare"
     bare.mkdir()
     (bare / "config.yaml").write_text(yaml.safe_dump(TINY))
-    names = {"tmp": tmp_path, "bare": bare, "run": finished[0]}
+    policy = tmp_path / "policy"
+    assert export_main([str(finished[0]), str(policy)]) == 0  # a run folder stays exportable (model, records)
+    names = {"tmp": tmp_path, "bare": bare, "run": finished[0], "policy": policy}
     before = sorted(p.name for p in finished[0].iterdir())
     assert main([a.format(**names) for a in argv]) == 2
     assert message.format(**names) in capsys.readouterr().err

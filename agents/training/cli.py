@@ -30,10 +30,8 @@ from ship.cli import emit, fail
 from ship.configbase import ConfigError
 
 from .config import load_train_config, merge, parse_train_config
-from .runfolder import check_new_run_folder, clear_run_folder, find_resume_point, remaining_steps
+from .runfolder import RESUME_OVERRIDES, check_new_run_folder, clear_run_folder, find_resume_point, remaining_steps
 from .user_callbacks import build_user_callbacks
-
-RESUME_OVERRIDES = ("timesteps", "wall_limit_s")  # what --resume may change of a run's config
 
 
 def parse_set(items: Sequence[str]) -> dict[str, Any]:

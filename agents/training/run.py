@@ -51,12 +51,14 @@ from torch import nn
 from envs import observations
 from envs.config import EnvConfig, load_env_config
 from envs.sb3 import TrackKeepingSB3VecEnv
+from ship.configbase import ConfigError
 
 from .callbacks import Carry, Checkpointer, CurveLogger, ValidationCallback, WallLimit
 from .config import PPOConfig, SACConfig, TD3Config
 from .lagrangian import PPOLagrangian
-from .runfolder import (MODEL_FILE, NORMALIZER_FILE, REPLAY_FILE, ResumePoint, check_new_run_folder, copy_best,
-                        find_resume_point, remaining_steps, restore_files, write_checkpoint, write_config)
+from .runfolder import (MODEL_FILE, NORMALIZER_FILE, REPLAY_FILE, RESUME_OVERRIDES, ResumePoint, changed_keys,
+                        check_new_run_folder, copy_best, find_resume_point, remaining_steps, restore_files,
+                        write_checkpoint, write_config)
 from .user_callbacks import build_user_callbacks
 from .wrappers import MONITOR_FILE, EpisodeMonitor, MonitorCsv, ShieldVecEnv
 
@@ -240,6 +242,9 @@ def train_run(cfg: AnyConfig, out: Union[str, Path], command: Optional[str] = No
     point = find_resume_point(out) if resume else None
     if point is None:
         check_new_run_folder(out)
+    elif changed := changed_keys(point, cfg.model_dump(mode="json")):
+        raise ConfigError(f"resume of {out}: the config differs from its config.yaml in {changed}; only "
+                          f"{list(RESUME_OVERRIDES)} may change")
     steps = remaining_steps(point, cfg.timesteps) if point is not None else cfg.timesteps
     user_callbacks = build_user_callbacks(cfg.callbacks, str(out / "config.yaml"))
     th.set_num_threads(cfg.torch_threads)

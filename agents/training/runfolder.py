@@ -32,6 +32,8 @@ POLICY_FILES = (MODEL_FILE, NORMALIZER_FILE)
 CHECKPOINTS, STATE_FILE, REPLAY_FILE, BEST = "checkpoints", "state.json", "replay_buffer.pkl", "best"
 HEADER_LINES = {"curves.csv": 1, "eval.csv": 1, "monitor.csv": 2}  # lines before the data rows
 RUN_MARKERS = ("config.yaml", "command.txt")
+EXPORTED_MARKER = "selected.txt"  # agents.training.export writes it into a policy folder
+RESUME_OVERRIDES = ("timesteps", "wall_limit_s")  # the config keys a resume may change: the total, this invocation's limit
 STATUS = {"running": "in progress (the count of the last checkpoint)", "finished": "finished",
           "wall_limit": "stopped by the wall limit (wall_limit_s)", "callback": "stopped by a callback"}
 
@@ -115,6 +117,9 @@ def find_resume_point(run: Path) -> ResumePoint:
         raise ConfigError(f"argument --resume: {run} is not a folder (a train.py run folder is expected)")
     if not (run / "config.yaml").is_file():
         raise ConfigError(f"argument --resume: {run} is not a train.py run folder: it has no config.yaml")
+    if (run / EXPORTED_MARKER).is_file():
+        raise ConfigError(f"argument --resume: {run} is a policy folder (agents.training.export; {EXPORTED_MARKER} "
+                          "names the run it came from): resume that run folder instead")
     for name in ("latest", "latest.old"):
         folder = run / CHECKPOINTS / name
         if (folder / STATE_FILE).is_file():
@@ -135,6 +140,16 @@ def legacy_state(summary: dict[str, Any]) -> dict[str, Any]:
     return {"timesteps": int(summary["timesteps"]), "wall_s": float(summary.get("wall_s", 0.0)),
             "best_timesteps": int(summary.get("best_timesteps") or 0), "best_validation": summary.get("best_validation"),
             "rows": None, "replay_buffer": False, "segments": list(summary.get("segments", []))}
+
+
+def changed_keys(point: ResumePoint, data: dict[str, Any]) -> list[str]:
+    """The top-level keys in which the config mapping ``data`` (resolved) differs from the run's config.yaml,
+    besides RESUME_OVERRIDES (the saved config resolved again, so that keys added since take their defaults)."""
+    from .config import parse_train_config
+
+    path = point.run / "config.yaml"
+    saved = parse_train_config(yaml.safe_load(path.read_text()), str(path)).model_dump(mode="json")
+    return sorted(k for k in set(saved) | set(data) if k not in RESUME_OVERRIDES and saved.get(k) != data.get(k))
 
 
 def remaining_steps(point: ResumePoint, timesteps: int) -> int:
