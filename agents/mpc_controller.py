@@ -8,7 +8,8 @@ meter from the instrument info; the env's ``task`` says whose track the cost kee
 which speed it pays (the trawl speed or the surge log), mpc.shooting; the commands go out as env actions (rudder,
 rpm, thruster force vector), so the env's actuator limits and clip counting apply as to every controller.
 ``last_decision_s`` holds each ship's sample time (observer included); ``diagnostics()`` sums the ships'
-counters (solves, failures, timeouts, fallbacks, errors, cold starts).
+counters (solves, failures, timeouts, fallbacks, errors, cold starts); ``predicted_paths()`` gives each ship's last plan
+of midships and gear in earth coordinates (m), which agents.enjoy draws over the frames.
 """
 from __future__ import annotations
 
@@ -28,6 +29,16 @@ from .gear_line import GearLine, GearLineSpec
 
 
 LEG_JUMP_M = 50.0  # m: a rise of the waypoint distance by more than this is a new leg
+PATH_KEYS = ("ship_north_m", "ship_east_m", "gear_north_m", "gear_east_m")  # MPCController.predicted_paths
+
+
+def track_to_earth(x: np.ndarray, y: np.ndarray, leg: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]:
+    """Track-frame positions (m: ``x`` along the leg from its start, ``y`` to starboard) as (north, east), m; ``leg``:
+    the leg's start (north m, east m) and course (rad), envs.track.Track.column."""
+    north0, east0, course = leg
+    c, s = math.cos(course), math.sin(course)
+    x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+    return north0 + x * c - y * s, east0 + x * s + y * c
 
 
 class MPCParams(Frozen):
@@ -161,6 +172,38 @@ class MPCController(Controller):
             actions[i] = np.clip(row, -1.0, 1.0)
             self.last_decision_s[i] = time.perf_counter() - started
         return actions
+
+    def predicted_paths(self, north_m: Optional[np.ndarray] = None,
+                        east_m: Optional[np.ndarray] = None) -> dict[str, np.ndarray]:
+        """Every ship's last plan in earth coordinates, per-ship arrays (n, K + 1) over the plan's K + 1 nodes (the
+        first now, then one every MPC ``interval_s``): ``ship_north_m``, ``ship_east_m`` (midships) and ``gear_north_m``,
+        ``gear_east_m`` (the gear; NaN when the prediction tows none), and ``time_s`` (K + 1,), each node's time from
+        now; a ship without a plan yet (before its first ``act``) has NaN rows.
+
+        The plan is the MPC's own: its estimate, in the track frame of the leg it follows. Its along-track position
+        there is its reckoning (exact only within ``waypoint_distance_scale_m`` of a waypoint, where the observation
+        gives it; before that dead reckoning from where the episode started), so a caller that knows where the ships
+        are, the renderer (agents.enjoy), passes their midships ``north_m``, ``east_m`` ((n,), m): each plan is then slid
+        along its leg to start abeam of that position (nothing else changes: the cross-track is the MPC's)."""
+        grid = self.build.grid
+        nodes = grid.intervals + 1
+        out = {key: np.full((self.n, nodes), np.nan) for key in PATH_KEYS}
+        col = self.context.track.column
+        for i, ship in enumerate(self.ships):
+            plan = ship.planned_positions()
+            if plan is None:
+                continue
+            k = self._leg[i]
+            leg = (col["start_n"][k], col["start_e"][k], col["course"][k])
+            slide = 0.0
+            if north_m is not None and east_m is not None:
+                along = (north_m[i] - leg[0]) * math.cos(leg[2]) + (east_m[i] - leg[1]) * math.sin(leg[2])
+                slide = float(along - plan["x"][0])
+            out["ship_north_m"][i], out["ship_east_m"][i] = track_to_earth(plan["x"] + slide, plan["y"], leg)
+            if "gear_x" in plan:
+                out["gear_north_m"][i], out["gear_east_m"][i] = track_to_earth(plan["gear_x"] + slide, plan["gear_y"], leg)
+        out["time_s"] = np.arange(nodes) * grid.interval_s
+        return out
 
     def diagnostics(self) -> dict[str, float]:
         total: dict[str, float] = {}

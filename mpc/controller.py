@@ -343,6 +343,16 @@ class ShipMpc:
         if self.last_x is not None:
             states(self.last_x, ix)
 
+    def planned_positions(self) -> Optional[dict[str, np.ndarray]]:
+        """The present plan's positions at its nodes (``intervals`` + 1, ``interval_s`` apart, the first now), in the
+        active leg's track frame (m, x along from the leg's start, y to starboard): ``x``, ``y`` of midships and, when
+        the prediction tows a gear, ``gear_x``, ``gear_y``; None before the first sample of an episode. After a sample
+        it is the plan whose first inputs were applied (the shifted previous plan after a fallback). Copies."""
+        X = self.planner.X
+        if X is None:
+            return None
+        return {name: X[:, self.pred.ix[name]].copy() for name in ("x", "y", "gear_x", "gear_y") if name in self.pred.ix}
+
     def diagnostics(self) -> dict:
         pc = self.planner.counters
         return {"samples": self.counters.samples, "solves": pc.solves, "failures": pc.failures, "timeouts": pc.timeouts,
