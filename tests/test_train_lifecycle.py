@@ -282,8 +282,10 @@ def test_an_out_in_use_is_refused_and_nothing_is_written(finished, tmp_path, cap
 def test_overwrite_replaces_a_run_folder(finished, tmp_path):
     run = copy_run(finished[0], tmp_path)
     (run / "stray.txt").write_text("from the old run")
-    code, _ = run_cli("--config", write_config(tmp_path, dict(TINY, timesteps=64)), "--out", run, "--overwrite", "--quiet")
+    code, printed = run_cli("--config", write_config(tmp_path, dict(TINY, timesteps=64)), "--out", run, "--overwrite",
+                            "--json")
     assert code == 0 and not (run / "stray.txt").exists()
+    assert json.loads(printed)[0]["timesteps"] == 64  # --json: stdout is the JSON, the console log went to stderr
     assert json.loads((run / "summary.json").read_text())["timesteps"] == 64
     assert len(list((run / "tb").iterdir())) == 1  # the old run's events went with it
 
