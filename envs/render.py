@@ -10,8 +10,8 @@ What a frame shows:
   labelled "from 330°"). A legend names the lines.
 * two zooms with a true scale (a scale bar) turned **track up** (the active leg's course up, starboard right):
   around the ship (+-0.75 ship lengths) and around the gear (+-30 m), each with the track line, the trails and the
-  overlays, titled with that point's cross-track error, so a 2-5 m error is a few pixels to tens of pixels there
-  while it is below one pixel on a 3-4 km map.
+  overlays, titled with that point's cross-track error ``e`` (m, + to starboard), so a 2-5 m error is several pixels
+  there (the gear's zoom: about 2.7 px a metre) while it is below one pixel on a 3-4 km map.
 * overlays: named (north, east) paths set on the environment (``env.unwrapped.set_overlay(name, north_m, east_m)``,
   envs.overlays), drawn in the map and both zooms with their names in the map's lower right; cleared at reset. A
   controller's predicted path goes there (agents.enjoy draws the MPC's plan of ship and gear).
@@ -337,8 +337,8 @@ class Renderer:
             if name == "gear" and not self.has_gear:
                 ax.text(0.5, 0.5, "no towed gear", ha="center", va="center", fontsize=FONT["zoom"], transform=ax.transAxes)
                 continue
-            title = self._animated(ax.text(0.0, 1.03, "", fontsize=FONT["zoom"], transform=ax.transAxes))
-            ax.text(0.97, 0.97, "track up", ha="right", va="top", fontsize=FONT["legend"], transform=ax.transAxes)
+            ax.text(0.0, 1.03, f"{name}, track up", fontsize=FONT["zoom"], transform=ax.transAxes)  # static
+            title = self._animated(ax.text(1.0, 1.03, "", fontsize=FONT["zoom"], ha="right", transform=ax.transAxes))
             scale = nice_length(SCALE_BAR_FRACTION * 2 * hw)
             x0, y0 = -hw + 0.1 * hw, -hh + 0.1 * hh
             ax.plot([x0, x0 + scale], [y0, y0], **SCALE_BAR)
@@ -441,7 +441,7 @@ class Renderer:
             else:
                 centre, leg, error = snap.gear, core.gear_segment[i], core.out[i, OUT_IDX["gear_cross_track"]]
             zoom.view.update(snap, track_up_projection(centre[0], centre[1], course[leg]))
-            zoom.title.set_text(f"{zoom.name}: cross-track {error:+.1f} m")
+            zoom.title.set_text(f"e {error:+.1f} m")  # text costs per glyph: only the number is drawn per frame
 
     def _weather(self, env: np.ndarray) -> None:
         """Arrows pointing where wind, waves and current go, in the map's top-left corner, labelled with the

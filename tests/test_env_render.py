@@ -284,7 +284,8 @@ def test_zooms_show_a_few_metres_of_cross_track_error_track_up_with_a_scale(stil
     np.testing.assert_allclose(bow, [0.5 * m.lpp * math.sin(math.radians(30)), 0.5 * m.lpp * math.cos(math.radians(30))],
                                atol=1e-9)
     np.testing.assert_allclose(np.ravel(gear.view.gear.get_data()), [0.0, 0.0], atol=1e-9)
-    assert ship.title.get_text() == "ship: cross-track +20.0 m" and gear.title.get_text() == "gear: cross-track +3.0 m"
+    assert ship.title.get_text() == "e +20.0 m" and gear.title.get_text() == "e +3.0 m"
+    assert "ship, track up" in [t.get_text() for t in ship.view.ax.texts]
     ax = gear.view.ax
     px_per_m = ax.transData.transform((1.0, 0.0))[0] - ax.transData.transform((0.0, 0.0))[0]
     map_px_per_m = r.ax.transData.transform((1.0, 0.0))[0] - r.ax.transData.transform((0.0, 0.0))[0]
