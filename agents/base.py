@@ -116,11 +116,12 @@ def _core_of(env: Any):
 
 
 def instrument_info(info: Mapping[str, Any]) -> dict[str, np.ndarray]:
-    """The INSTRUMENT_KEYS of a vector env's step info (as float64 arrays); other keys are dropped."""
+    """The INSTRUMENT_KEYS of a step info as float64 (N,) arrays (a single env's scalars become (1,)); other keys
+    are dropped."""
     missing = [k for k in INSTRUMENT_KEYS if k not in info]
     if missing:
         raise KeyError(f"the step info lacks the instrument keys {missing} (is it a reset info? use reset_instruments)")
-    return {k: np.asarray(info[k], dtype=np.float64) for k in INSTRUMENT_KEYS}
+    return {k: np.atleast_1d(np.asarray(info[k], dtype=np.float64)) for k in INSTRUMENT_KEYS}
 
 
 def reset_instruments(env: Any) -> dict[str, np.ndarray]:

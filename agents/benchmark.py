@@ -23,15 +23,16 @@ import time
 from pathlib import Path
 from typing import Optional, Sequence
 
-from ship.configbase import ConfigError
+from ship.configbase import ConfigError, did_you_mean
 
-from .registry import available_controllers, default_controllers
+from .registry import available_controllers, default_controllers, is_policy_folder
 from .suite import load_suite
 
 
 def parse_args(argv: Optional[Sequence[str]]) -> argparse.Namespace:
     p = argparse.ArgumentParser(prog="evaluate.py", description=__doc__.split("\n\n")[0])
-    p.add_argument("--controllers", help="comma-separated names from configs/agents/ (or YAML paths); default: the main "
+    p.add_argument("--controllers", help="comma-separated names from configs/agents/, YAML paths (a controller of your "
+                                         "own: 'controller: module:Class') or policy/run folders; default: the main "
                                          "comparison: autopilot, mpc, mpc_unconstrained and the shipped policies")
     p.add_argument("--suite", default="default", help="suite name in configs/benchmarks/ (default, generalisation, generalisation/haul_turn, ...) or a YAML path "
                         "(default: default)")
@@ -56,8 +57,9 @@ def controller_names(arg: Optional[str]) -> tuple[list[str], dict[str, str]]:
         raise ConfigError("--controllers: no controller named")
     known = available_controllers()
     for name in names:
-        if name not in known and not name.endswith((".yaml", ".yml")):
-            raise ConfigError(f"--controllers: unknown controller '{name}', expected names from {known} or .yaml paths")
+        if name not in known and not name.endswith((".yaml", ".yml")) and not is_policy_folder(name):
+            raise ConfigError(f"--controllers: unknown controller '{name}', {did_you_mean(name, known)}expected names from {known}, .yaml paths "
+                              "or policy folders (a train.py run or policies/<name>, with model.zip)")
     if len(set(names)) != len(names):
         raise ConfigError(f"--controllers: a controller is named twice in {names}")
     return names, {}

@@ -10,11 +10,12 @@ forked: the compiled step functions use OpenMP, which is not fork-safe. Each wor
 from __future__ import annotations
 
 import multiprocessing
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from typing import Sequence
+import queue
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from typing import Any, Sequence
 
 from .ray_backend import merge, run_batch
-from .runner import ControllerRun, check_controllers, probe_one_ship
+from .runner import ControllerRun, check_controllers, episode_bar, probe_one_ship
 from .suite import Suite
 
 
@@ -27,6 +28,16 @@ def _worker_init() -> None:
     torch.set_num_threads(1)
 
 
+def _drain(done_queue: Any) -> float:
+    """The sum of the episode fractions waiting in ``done_queue`` (emptied)."""
+    total = 0.0
+    while True:
+        try:
+            total += done_queue.get_nowait()
+        except queue.Empty:
+            return total
+
+
 def run_benchmark_processes(names: Sequence[str], suite: Suite, jobs: int, progress: bool = True) -> list[ControllerRun]:
     """agents.runner.run_benchmark on ``jobs`` worker processes: every (controller, batch) a task, results merged per
     controller in suite order; then each controller's one-ship timing probe in this process, as the local runner
@@ -35,20 +46,23 @@ def run_benchmark_processes(names: Sequence[str], suite: Suite, jobs: int, progr
         raise ValueError(f"--jobs: expected a positive number of worker processes, got {jobs}")
     specs = check_controllers(names, suite)
     units = suite.batches()
-    from tqdm.auto import tqdm
-
     results: dict[tuple[int, int], ControllerRun] = {}
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_worker_init) as pool, \
-            tqdm(total=len(names) * len(suite.episodes), desc="episodes", unit="ep", disable=not progress,
-                 leave=False) as bar:
-        futures = {pool.submit(run_batch, spec, part, batch): (i, j)
+    with context.Manager() as manager, \
+            ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_worker_init) as pool, \
+            episode_bar(len(names) * len(suite.episodes), progress) as bar:
+        done_queue = manager.Queue()  # the workers' episode fractions as their ships step
+        futures = {pool.submit(run_batch, spec, part, batch, done_queue): (i, j)
                    for i, spec in enumerate(specs) for j, (part, batch) in enumerate(units)}
-        for future in as_completed(futures):
-            run = future.result()
-            results[futures[future]] = run
-            bar.set_postfix_str(run.name)
-            bar.update(len(run.episodes))
+        pending = set(futures)
+        while pending:
+            finished, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
+            bar.update(_drain(done_queue))
+            for future in finished:
+                run = future.result()
+                results[futures[future]] = run
+                bar.set_postfix_str(run.name)
+        bar.update(_drain(done_queue))
     runs = [merge([results[(i, j)] for j in range(len(units))]) for i in range(len(specs))]
     for spec, run in zip(specs, runs):
         run.one_ship_decision_s, run.one_ship_error = probe_one_ship(spec, suite)

@@ -13,10 +13,10 @@ from __future__ import annotations
 
 import os
 import time
-from typing import Optional, Sequence
+from typing import Any, Optional, Sequence
 
 from .numerics import PORTABLE_SIMD
-from .runner import ControllerRun, _run_batch, check_controllers, probe_one_ship
+from .runner import ControllerRun, _run_batch, check_controllers, episode_bar, probe_one_ship
 from .suite import Episode, Suite
 from .registry import LoadedSpec
 
@@ -42,11 +42,12 @@ def init(address: Optional[str] = None):
     return ray
 
 
-def run_batch(loaded: LoadedSpec, suite: Suite, batch: Sequence[Episode]) -> ControllerRun:
-    """One controller over one batch of episodes, as the local runner runs it (a Ray task's body)."""
+def run_batch(loaded: LoadedSpec, suite: Suite, batch: Sequence[Episode], progress: Optional[Any] = None) -> ControllerRun:
+    """One controller over one batch of episodes, as the local runner runs it (a Ray task's or a worker's body);
+    ``progress``: a queue that gets the fractions of episodes done as the ships step (agents.process_backend)."""
     run = ControllerRun(loaded.name, loaded.spec.description)
     t0 = time.perf_counter()
-    _run_batch(loaded, suite, list(batch), run, lambda k: None)
+    _run_batch(loaded, suite, list(batch), run, progress.put if progress is not None else (lambda k: None))
     run.wall_s = time.perf_counter() - t0
     return run
 
@@ -80,10 +81,8 @@ def run_benchmark_ray(names: Sequence[str], suite: Suite, address: Optional[str]
     batches = [(part_refs[id(part)], batch) for part, batch in units]
     refs = {(i, j): task.remote(spec, part_ref, batch) for i, spec in enumerate(specs)
             for j, (part_ref, batch) in enumerate(batches)}
-    from tqdm.auto import tqdm
-
-    pending = list(refs.values())
-    with tqdm(total=len(names) * len(suite.episodes), desc="episodes", unit="ep", disable=not progress, leave=False) as bar:
+    pending = list(refs.values())  # the bar moves per finished task here (a task does not report as it steps)
+    with episode_bar(len(names) * len(suite.episodes), progress) as bar:
         while pending:
             done, pending = ray.wait(pending, num_returns=1)
             bar.update(sum(len(r.episodes) for r in ray.get(done)))

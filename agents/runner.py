@@ -110,8 +110,43 @@ class _Recorder:
         return {f: np.array([r[i] for r in self.rows[f]])[mask] for f in self.FIELDS}
 
 
+class EpisodeProgress:
+    """Episodes done, in fractions, reported as the ships step (so a progress bar moves with the work, not per
+    batch): a ship counts 1/max_steps of an episode each step it runs and the rest of its 1 when its episode ends.
+    ``report(k)`` gets the fractions done since the last report, at least ``every`` of an episode at a time."""
+
+    def __init__(self, n: int, max_steps: int, report: Callable[[float], None], every: float = 0.25) -> None:
+        self.credit = np.zeros(n)
+        self.share = 1.0 / max(int(max_steps), 1)
+        self.report, self.every, self.pending = report, every, 0.0
+
+    def step(self, running: np.ndarray, ended: np.ndarray) -> None:
+        """One step of the ships ``running`` (before the step), of which ``ended`` finished their episode in it."""
+        add = np.where(running, np.minimum(self.share, 1.0 - self.credit), 0.0)
+        add[ended] = 1.0 - self.credit[ended]
+        self.credit += add
+        self.pending += float(add.sum())
+        if self.pending >= self.every or ended.any():
+            self.report(self.pending)
+            self.pending = 0.0
+
+
+def episode_bar(total: int, enabled: bool = True):
+    """The benchmark's progress bar (tqdm) over ``total`` episodes, updated in fractions of an episode."""
+    from tqdm.auto import tqdm
+
+    class EpisodeBar(tqdm):
+        def update(self, n: float = 1) -> None:  # the fractions' float sum may pass the total by a rounding
+            super().update(min(n, self.total - self.n))
+
+    return EpisodeBar(total=total, desc="episodes", disable=not enabled, leave=False,
+                      bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total} [{elapsed}<{remaining}{postfix}]")
+
+
 def _run_batch(loaded: LoadedSpec, suite: Suite, batch: Sequence[Episode], run: ControllerRun,
-               on_done: Callable[[int], None]) -> None:
+               on_progress: Callable[[float], None]) -> None:
+    """Run ``batch`` with the controller into ``run``; ``on_progress(k)``: k more episodes done (fractions:
+    EpisodeProgress)."""
     n = len(batch)
     venv = TrackKeepingVectorEnv(n, config=suite.env_config)
     ctx = ControllerContext.from_env(venv)
@@ -130,6 +165,7 @@ def _run_batch(loaded: LoadedSpec, suite: Suite, batch: Sequence[Episode], run: 
     clipped = np.zeros(n, dtype=np.int64)
     rec = _Recorder(n)
     limit = core.max_episode_steps + 2
+    progress = EpisodeProgress(n, core.max_episode_steps, on_progress)
     for _ in range(limit):
         t0 = time.perf_counter()
         try:
@@ -154,12 +190,12 @@ def _run_batch(loaded: LoadedSpec, suite: Suite, batch: Sequence[Episode], run: 
             "along_m": frame["along"], "gear_north_m": gear_n, "gear_east_m": gear_e,
             "gear_along_m": ctx.track.frame(core.gear_segment, gear_n, gear_e)["along"]})  # the gear on its own leg
         ended = alive & (terminated | truncated)
+        progress.step(alive, ended)
         if ended.any():
             success[ended] = np.asarray(step_info["is_success"])[ended]
             exited[ended] = np.asarray(step_info["corridor_exit"])[ended]
             clipped[ended] = np.asarray(step_info["clipped_actions_total"])[ended]
             alive &= ~ended
-            on_done(int(ended.sum()))
         if not alive.any():
             break
         info = instrument_info(step_info)
@@ -212,15 +248,16 @@ def probe_one_ship(loaded: LoadedSpec, suite: Suite, calls: int = ONE_SHIP_CALLS
     return np.array(times, dtype=np.float64), error
 
 
-def run_controller(name: str, suite: Suite, on_done: Callable[[int], None] = lambda k: None,
+def run_controller(name: str, suite: Suite, on_progress: Callable[[float], None] = lambda k: None,
                    one_ship_calls: int = ONE_SHIP_CALLS) -> ControllerRun:
-    """Run the controller ``name`` (configs/agents name or YAML path) over every episode of ``suite``, then time it
-    with one ship per call (``probe_one_ship``; ``one_ship_calls=0``: no probe)."""
+    """Run the controller ``name`` (configs/agents name, YAML path or policy folder) over every episode of
+    ``suite`` (``on_progress(k)``: k more episodes done, in fractions as the ships step), then time it with one
+    ship per call (``probe_one_ship``; ``one_ship_calls=0``: no probe)."""
     loaded = load_spec(name)
     run = ControllerRun(loaded.name, loaded.spec.description)
     t0 = time.perf_counter()
     for part, batch in suite.batches():
-        _run_batch(loaded, part, batch, run, on_done)
+        _run_batch(loaded, part, batch, run, on_progress)
     run.wall_s = time.perf_counter() - t0
     if one_ship_calls > 0:
         run.one_ship_decision_s, run.one_ship_error = probe_one_ship(loaded, suite, one_ship_calls)
@@ -246,14 +283,11 @@ def check_controllers(names: Sequence[str], suite: Suite) -> list[LoadedSpec]:
 
 def run_benchmark(names: Sequence[str], suite: Suite, progress: bool = True,
                   one_ship_calls: int = ONE_SHIP_CALLS) -> list[ControllerRun]:
-    """Run every named controller over the suite (checked first), with a progress bar over episodes; each then
-    timed with one ship per call (``run_controller``)."""
+    """Run every named controller over the suite (checked first), with a progress bar over episodes that moves
+    as the ships step; each then timed with one ship per call (``run_controller``)."""
     check_controllers(names, suite)
-    total = len(names) * len(suite.episodes)
-    from tqdm.auto import tqdm
-
     runs = []
-    with tqdm(total=total, desc="episodes", unit="ep", disable=not progress, leave=False) as bar:
+    with episode_bar(len(names) * len(suite.episodes), progress) as bar:
         for name in names:
             bar.set_postfix_str(name)
             runs.append(run_controller(name, suite, bar.update, one_ship_calls))

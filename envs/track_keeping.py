@@ -124,6 +124,21 @@ class TrackKeepingEnv(OverlayHost, LimitedSpec, gym.Env[np.ndarray, np.ndarray])
         frame = self._renderer.draw(0)
         return frame if self.render_mode == "rgb_array" else None
 
+    @property
+    def model(self):
+        """The vessel model this env simulates (ship.model.ShipModel: hull, propulsion, gear; no weather in it)."""
+        return self.core.model
+
+    def symbolic_model(self, xp=None):
+        """The CasADi bundle of this env's ship (ship.symbolic.SymbolicModel: ``dynamics`` and ``signals``
+        functions, the ``substep`` and the ``control_step`` of one control interval) for a controller of one's
+        own; ``xp``: the namespace (default ship.xp.casadi_ops, exact; the project's MPC predicts with
+        ship.xp.smooth_casadi_ops, mpc.prediction). Built on each call (a few seconds)."""
+        from ship.symbolic import build_symbolic
+        from ship.xp import casadi_ops
+
+        return build_symbolic(self.core.model, xp=casadi_ops if xp is None else xp, name="env_ship")
+
     def close(self) -> None:
         if self._renderer is not None:
             self._renderer.close()

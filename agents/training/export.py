@@ -2,7 +2,8 @@
 
     python -m agents.training.export runs/ppo policies/ppo [--final]
 
-The policy folder gets model.zip and vecnormalize.pkl (from ``best/`` unless --final), and the run's
+The policy folder gets model.zip and vecnormalize.pkl (from ``best/`` unless --final; a PPO-Lagrangian's
+model.cost_critic.pt beside them too), and the run's
 config.yaml, spaces.json, command.txt, git.txt, summary.json, curves.csv and eval.csv (so the exact command
 and seed that reproduce it travel with it); TensorBoard logs stay behind (size).
 """
@@ -19,6 +20,7 @@ from ship.configbase import ConfigError
 
 RECORDS = ("config.yaml", "spaces.json", "command.txt", "git.txt", "summary.json", "curves.csv", "eval.csv")
 MODEL = ("model.zip", "vecnormalize.pkl")
+OPTIONAL = ("model.cost_critic.pt",)  # PPO-Lagrangian's cost critic (agents.training.lagrangian.cost_critic_path)
 
 
 def export(run: Path, dest: Path, final: bool = False) -> Path:
@@ -29,7 +31,7 @@ def export(run: Path, dest: Path, final: bool = False) -> Path:
     if missing:
         raise ConfigError(f"run folder {run}: missing {missing} (a finished train.py run is expected)")
     dest.mkdir(parents=True, exist_ok=True)
-    for f in MODEL:
+    for f in MODEL + tuple(f for f in OPTIONAL if (source / f).is_file()):
         shutil.copy2(source / f, dest / f)
     for f in RECORDS:
         shutil.copy2(run / f, dest / f)

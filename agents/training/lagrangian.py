@@ -18,6 +18,9 @@ Only ``learn``'s callback (a cost recorder goes first) and ``train`` are extende
 """
 from __future__ import annotations
 
+import warnings
+import zipfile
+from pathlib import Path
 from typing import Any, Optional
 
 import numpy as np
@@ -101,6 +104,22 @@ class _CostRecorder(BaseCallback):
         algo._costs[t] = cost
         algo._last_dones = np.asarray(dones, dtype=np.float64)
         return True
+
+
+def cost_critic_path(path: str | Path) -> Path:
+    """Where ``PPOLagrangian.save(path)`` puts the cost critic: ``model.zip`` -> ``model.cost_critic.pt``."""
+    zipped = Path(path) if str(path).endswith(".zip") else Path(f"{path}.zip")
+    return zipped.with_suffix(".cost_critic.pt")
+
+
+def _zip_has_cost_critic(path: str | Path) -> bool:
+    """Whether an SB3 zip holds the cost critic (saved before it moved beside the zip)."""
+    zipped = Path(path) if str(path).endswith(".zip") else Path(f"{path}.zip")
+    try:
+        with zipfile.ZipFile(zipped) as archive:
+            return "cost_critic.pth" in archive.namelist()
+    except (OSError, zipfile.BadZipFile):
+        return False  # SB3's own load reports the unreadable file
 
 
 class PPOLagrangian(PPO):
@@ -192,9 +211,43 @@ class PPOLagrangian(PPO):
         self.logger.record("constraint/cost_limit", self.constraint.cost_limit)
         self.logger.record("constraint/cost_value_loss", cost_loss)
 
+    def save(self, path: Any, exclude: Optional[Any] = None, include: Optional[Any] = None) -> None:
+        """SB3's save of the policy (``stable_baselines3.PPO.load`` reads it as a plain PPO), and the cost critic
+        with its optimiser beside it in ``cost_critic_path(path)`` (a state SB3's loader would refuse in the zip)."""
+        super().save(path, exclude=exclude, include=include)
+        if isinstance(path, (str, Path)):
+            th.save({"cost_critic": self.cost_critic.state_dict(), "cost_optimizer": self.cost_optimizer.state_dict()},
+                    cost_critic_path(path))
+
+    @classmethod
+    def load(cls, path: Any, env: Any = None, device: Any = "auto", **kwargs: Any) -> "PPOLagrangian":
+        """SB3's load, then the cost critic from ``cost_critic_path(path)`` if it is there. A zip saved before the
+        critic moved out holds it inside and loads too; without either the cost critic starts untrained (which
+        matters only to continued training) and a warning says so."""
+        inside = isinstance(path, (str, Path)) and _zip_has_cost_critic(path)
+        cls._zip_holds_cost_critic = inside
+        try:
+            model = super().load(path, env=env, device=device, **kwargs)
+        finally:
+            cls._zip_holds_cost_critic = False
+        extra = cost_critic_path(path) if isinstance(path, (str, Path)) else None
+        if extra is not None and extra.is_file():
+            state = th.load(extra, map_location=model.device, weights_only=True)
+            model.cost_critic.load_state_dict(state["cost_critic"])
+            model.cost_optimizer.load_state_dict(state["cost_optimizer"])
+        elif not inside:
+            warnings.warn(f"{extra or path}: no cost critic saved with this PPO-Lagrangian: it starts untrained", stacklevel=2)
+        return model
+
+    _zip_holds_cost_critic: bool = False  # True only while ``load`` reads a zip that has the critic inside
+
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
+        """As PPO's (so the zip is a plain PPO's); with the cost critic only while loading an older zip holding it
+        (SB3's ``set_parameters`` matches the zip's names against this list exactly)."""
         state_dicts, variables = super()._get_torch_save_params()
-        return state_dicts + ["cost_critic", "cost_optimizer"], variables
+        if self._zip_holds_cost_critic:
+            return state_dicts + ["cost_critic", "cost_optimizer"], variables
+        return state_dicts, variables
 
     def _excluded_save_params(self) -> list[str]:
         return super()._excluded_save_params() + ["_costs", "_ended_costs"]
