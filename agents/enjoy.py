@@ -42,7 +42,23 @@ import numpy as np
 
 VIDEO_SUFFIXES = (".gif", ".mp4")
 PLAN_OVERLAYS = (("MPC plan: ship", "ship_north_m", "ship_east_m"), ("MPC plan: gear", "gear_north_m", "gear_east_m"))
-GIF_COLOURS = 255  # the shared palette's colours (one index is left for Pillow's transparency handling)
+GIF_BLENDS = 16  # the GIF palette: each of matplotlib's tab10 colours blended with white in this many steps
+GIF_GREYS = 32  # and a grey ramp (black to white): the frame's lines, text and their anti-aliased edges
+
+
+def gif_palette() -> list[int]:
+    """A fixed 256-colour palette (flat RGB list) for the frames: the renderer draws in matplotlib's tab10 colours
+    and greys on white, so their blends with white (anti-aliasing) and a grey ramp cover nearly every pixel, and a
+    colour that first appears late in an episode (the torque bar's red) keeps its own index."""
+    from matplotlib.colors import TABLEAU_COLORS, to_rgb
+
+    colours = []
+    for name in TABLEAU_COLORS:
+        base = np.array(to_rgb(name))
+        colours += [base + (1.0 - base) * k / GIF_BLENDS for k in range(GIF_BLENDS)]
+    colours += [np.full(3, k / (GIF_GREYS - 1)) for k in range(GIF_GREYS)]
+    flat = [int(round(255 * c)) for rgb in colours for c in rgb]
+    return flat + flat[-3:] * (256 - len(colours))
 
 
 # ------------------------------------------------------------------------------------------- video files
@@ -53,8 +69,8 @@ class VideoWriter(Protocol):
 
 
 class GifWriter:
-    """An animated GIF through Pillow: every frame mapped to the first frame's palette (no dithering, so the unchanged
-    parts of consecutive frames stay identical and Pillow stores only what changed), looping."""
+    """An animated GIF through Pillow: every frame mapped to one fixed palette (``gif_palette``; no dithering, so the
+    unchanged parts of consecutive frames stay identical and Pillow stores only what changed), looping."""
 
     def __init__(self, path: Path, fps: float) -> None:
         from PIL import Image
@@ -62,14 +78,12 @@ class GifWriter:
         self._image = Image
         self.path, self.duration_ms = path, max(10, round(1000.0 / fps))
         self.frames: list = []
+        self.palette = Image.new("P", (1, 1))
+        self.palette.putpalette(gif_palette())
 
     def append(self, frame: np.ndarray) -> None:
         im = self._image.fromarray(np.ascontiguousarray(frame))
-        if not self.frames:
-            self.frames.append(im.quantize(colors=GIF_COLOURS, method=self._image.Quantize.MEDIANCUT,
-                                           dither=self._image.Dither.NONE))
-        else:
-            self.frames.append(im.quantize(palette=self.frames[0], dither=self._image.Dither.NONE))
+        self.frames.append(im.quantize(palette=self.palette, dither=self._image.Dither.NONE))
 
     def close(self) -> None:
         if not self.frames:
@@ -133,10 +147,11 @@ class Summary:
     cross_track_rms_m: float
     peak_torque_ratio: float
 
-    def line(self) -> str:
+    def line(self, drawn: bool = True) -> str:
+        """The summary in one line (``drawn``: with the frame count)."""
         return (f"{self.steps} steps ({self.ended}{', success' if self.success else ''}), return {self.episode_return:.1f}, "
-                f"cross-track RMS {self.cross_track_rms_m:.1f} m, peak Q/Q_rated {self.peak_torque_ratio:.2f}, "
-                f"{self.frames} frames")
+                f"cross-track RMS {self.cross_track_rms_m:.1f} m, peak Q/Q_rated {self.peak_torque_ratio:.2f}"
+                + (f", {self.frames} frames" if drawn else ""))
 
 
 def draw_predictions(venv, controller) -> None:
@@ -304,6 +319,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     writer = open_video(args.video, fps) if args.video is not None else None
     on_frame = writer.append if writer is not None else (lambda frame: None)
     draw = (lambda: renderer.draw(0)) if writer is not None or args.show else (lambda: np.zeros((1, 1, 3), np.uint8))
+    # (without --video or --show no frame is drawn: the episode runs at the controller's and the env's speed)
     with tqdm(total=args.steps, unit="step", disable=args.no_progress, file=sys.stderr, desc=str(args.controller)) as bar:
         summary = run_episode(venv, controller, args.seed, weather, args.steps, args.every, on_frame, draw, bar)
     if writer is not None:
@@ -311,7 +327,8 @@ def main(argv: Optional[list[str]] = None) -> int:
     renderer.close()
     venv.close()
     where = f"; {args.video} ({args.video.stat().st_size / 1e6:.2f} MB)" if args.video is not None else ""
-    print(f"{args.controller} on {args.env}, seed {args.seed}: {summary.line()}{where}")
+    drawn = writer is not None or args.show
+    print(f"{args.controller} on {args.env}, seed {args.seed}: {summary.line(drawn)}{where}")
     return 0
 
 

@@ -39,6 +39,29 @@ def test_a_gif_has_a_frame_per_drawn_state_and_the_last(tmp_path, capsys):
         assert im.n_frames == 4 and im.info["duration"] == 200
 
 
+def test_a_gif_keeps_the_renderer_s_colours_whenever_they_first_appear(tmp_path):
+    """One palette for every frame: white, the trail's orange and a red that first shows in the second frame come back
+    within a few levels (not mapped to the first frame's colours)."""
+    from matplotlib.colors import to_rgb
+    from PIL import Image
+
+    frames = [np.full((40, 60, 3), 255, np.uint8) for _ in range(3)]
+    red, orange = ((np.array(to_rgb(c)) * 255).round().astype(np.uint8) for c in ("tab:red", "tab:orange"))
+    frames[0][:10] = orange
+    frames[1][20:30] = red
+    writer = enjoy.open_video(tmp_path / "c.gif", 10)
+    for f in frames:
+        writer.append(f)
+    writer.close()
+    with Image.open(tmp_path / "c.gif") as im:
+        assert im.n_frames == 3
+        first = np.asarray(im.convert("RGB")).astype(int)
+        im.seek(1)
+        second = np.asarray(im.convert("RGB")).astype(int)
+    assert np.abs(first[5, 30] - orange).max() <= 8 and np.abs(second[25, 30] - red).max() <= 8
+    assert (first[35, 30] == 255).all() and (second[5, 30] == 255).all()
+
+
 def test_an_mp4_streams_its_frames(tmp_path):
     pytest.importorskip("imageio_ffmpeg")
     import imageio.v2 as imageio
