@@ -376,8 +376,8 @@ class Renderer:
         ax.axis("off")
         self.thrust_arrow = self._animated(_arrow(THRUST_COLOUR))
         ax.add_patch(self.thrust_arrow)
-        ax.text(0.0, 1.02, "thruster", fontsize=FONT["label"], transform=ax.transAxes)
-        self.thrust_title = self._animated(ax.text(1.0, 1.02, "", fontsize=FONT["label"], ha="right",
+        ax.text(0.0, 1.14, "thruster", fontsize=FONT["label"], transform=ax.transAxes)  # its value below it: the
+        self.thrust_title = self._animated(ax.text(0.0, 1.02, "", fontsize=FONT["label"],  # column is narrow
                                                    transform=ax.transAxes))
 
     # ------------------------------------------------------------------ one frame
