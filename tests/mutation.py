@@ -6,8 +6,8 @@ named to catch each (about ten seconds a bug; the list is ``PLANTED``).
 Not part of the test run or CI: it takes tens of minutes. It runs mutmut (``pip install -e '.[mutation]'``)
 on a snapshot of the working tree, so the tree itself is never touched:
 
-1. copies ship/, envs/, mpc/, agents/, configs/, policies/, tests/, pyproject.toml, README.md, evaluate.py and
-   train.py (``COPIED``) into ``--workdir`` (default
+1. copies ship/, envs/, mpc/, agents/, configs/, policies/, tests/, pyproject.toml, README.md, docs/, evaluate.py
+   and train.py (``COPIED``) into ``--workdir`` (default
    ``$TMPDIR/trawlgym-mutation/<target>``), and writes there a ``[tool.mutmut]`` section naming the
    target's modules (``only_mutate``) and its test subset (``pytest_add_cli_args_test_selection``);
 2. runs ``mutmut run`` in the snapshot; mutmut maps every test to the functions it calls and, for each
@@ -90,9 +90,10 @@ ROOT = Path(__file__).resolve().parent.parent
 EQUIVALENTS = Path(__file__).resolve().parent / "mutation_equivalents.md"
 SAMPLE_FILE = "sample.json"  # --sample: the draw (seed, number of mutants left, names)
 # what the snapshot holds: the packages, their configs, the shipped policies (configs/agents/ppo*.yaml point there),
-# the two CLI scripts the benchmark and training tests run (evaluate.py, train.py) and README.md (env tests read it)
-COPIED = ("ship", "envs", "mpc", "agents", "configs", "policies", "tests", "pyproject.toml", "README.md", "evaluate.py",
-          "train.py")
+# the two CLI scripts the benchmark and training tests run (evaluate.py, train.py), README.md and docs/ (env tests read
+# docs/environment.md's tables)
+COPIED = ("ship", "envs", "mpc", "agents", "configs", "policies", "tests", "pyproject.toml", "README.md", "docs",
+          "evaluate.py", "train.py")
 SOURCE_PATHS = ("ship", "envs", "mpc", "agents")  # mutmut's source_paths; the rest of COPIED but tests/ is also_copy
 
 FORCE_MODULES = ("hull", "propeller", "bseries", "propulsors", "rudder", "thruster", "wind", "waves",

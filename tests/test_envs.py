@@ -395,9 +395,10 @@ def test_phasor_gusts_equal_ship_gust_generator():
 
 
 def test_readme_tables_match_the_code():
-    """The project README carries the one observation, action and reward table (DESIGN conventions); envs/README.md
-    the reward table too; the shipped default config's weights are the defaults the table shows."""
-    readme = (Path(envs.__file__).parent.parent / "README.md").read_text()
+    """The documentation's environment page (docs/environment.md, moved there from the project README) carries the one
+    observation, action and reward table (DESIGN conventions); envs/README.md the reward table too; the shipped default
+    config's weights are the defaults the table shows."""
+    readme = (Path(envs.__file__).parent.parent / "docs" / "environment.md").read_text()
     assert envs.observations.markdown_table() in readme
     assert envs.actions.markdown_table() in readme
     assert envs.rewards.markdown_table() in readme
