@@ -91,8 +91,9 @@ class MPCController(Controller):
                                  rpm_low=sc["n_mid"] - sc["n_half"], rpm_high=sc["n_mid"] + sc["n_half"],
                                  gear=task.reference == "gear", trawl_speed=task.speed == "trawl")
         # the prediction model is the configured vessel (the default trawler) with the env's load-model options,
-        # whatever variant the plant is
-        prediction_model = load_model(self.config.prediction.vessel, context.model.options)
+        # whatever variant the plant is; or, with prediction.vessel "env", the env's own model
+        vessel = self.config.prediction.vessel
+        prediction_model = context.model if vessel == "env" else load_model(vessel, context.model.options)
         self.build = build_for(prediction_model, self.config, context.dt)
         self.gear_line = (GearLine(self.params.gear, context.dt, context.speed, self.params.turn_advance_m)
                           if self.limits.gear and self.config.gear.steering == "line" else None)

@@ -119,8 +119,9 @@ class StepLimits(Frozen):
 class PredictionSpec(Frozen):
     """The prediction configuration of the ship model: smooth primitives (ship.xp.smooth_casadi_ops), the
     RK4 step (s; each shooting interval uses ceil(interval / rk4_step_s) equal steps), the trawl model, and the
-    vessel the prediction is built from (the MPC keeps this model when the plant is a variant: in the
-    generalisation suites it faces the same model mismatch as the learned policies)."""
+    vessel the prediction is built from: a vessel name or path (the MPC keeps this model when the plant is a
+    variant: in the generalisation suites it faces the same model mismatch as the learned policies), or ``env``:
+    the environment's own vessel model (a user's vessel, the env config's ``vessel`` key)."""
 
     vessel: str = "trawler"
     sharpness: Positive = 1e-3

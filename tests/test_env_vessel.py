@@ -66,3 +66,17 @@ def test_an_unknown_vessel_is_refused_naming_the_key_and_the_valid_names():
         load_env_config(None, vessel="nowhere.yaml")
     with pytest.raises(ConfigError, match=r"key 'vessel': .*string"):
         load_env_config(None, vessel=3)
+
+
+@pytest.mark.parametrize("vessel, expected", [("trawler", "trawler"), ("env", "trawler_heavy_gear")])
+def test_the_mpc_predicts_with_its_configured_vessel_or_with_the_envs_own(vessel, expected):
+    """prediction.vessel: a named vessel (the default: the MPC keeps the trawler when the plant is a variant) or
+    ``env`` (the env's model, so a user's vessel key reaches the MPC's prediction)."""
+    from agents import ControllerContext, make
+    from agents.registry import AgentSpec, LoadedSpec
+
+    env = gym.make("trawlgym/TrackKeeping-v0", vessel="trawler_heavy_gear")
+    spec = AgentSpec(controller="mpc", params={"overrides": {"prediction": {"vessel": vessel}}})
+    mpc = make(LoadedSpec("mpc_test", spec, "<test>"), ControllerContext.from_env(env))
+    assert mpc.build.model.trawl.gear_mass == pytest.approx(trawl_section(expected)["gear_mass_t"] * 1e3, rel=1e-12)
+    env.close()
