@@ -14,6 +14,7 @@ theme:
 nav:
   - Home: index.md
   - The benchmark: benchmark.md
+  - Controllers: controllers.md
   - Training: training.md
   - Generalisation: generalisation.md
   - Reproducibility: reproducibility.md
