@@ -24,7 +24,9 @@ point every k steps).
 
 Speed: the figure and its artists are made once. The static parts (axes, ticks, the map's track and corridor,
 legend, labels, scale bars) are drawn once into a background; each frame restores it and draws only the moving
-artists on it (blitting on Matplotlib's Agg canvas; the zooms move their contents, not their axes). What a frame
+artists on it (blitting on Matplotlib's Agg canvas; the zooms move their contents, not their axes). The numbers
+drawn every frame (title, weather, bars, thruster, cross-track errors) are ``Readout`` texts in a monospace font,
+stamped from glyphs matplotlib rendered once (text was most of a frame's cost, per glyph). What a frame
 costs is measured by ``python -m envs.bench --json`` (``render_ms_cpu_median``, ``render_ms_wall_median``), whose
 figure, with the machine's load, the README's Throughput section gives; no other place claims a number. Every
 ship of a batch shares the track, so one renderer draws any of them.
@@ -45,9 +47,13 @@ from typing import Callable, Iterable, Optional
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.colors import to_rgba
 from matplotlib.figure import Figure
+from matplotlib.font_manager import FontProperties
 from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrowPatch, Polygon, Rectangle
+from matplotlib.text import Text
+from matplotlib.transforms import IdentityTransform
 
 from ship import units
 from ship.model import ENV_IDX, IDX
@@ -149,6 +155,97 @@ TORQUE_AXIS_MAX = 1.3  # Q / Q_rated at the end of the torque bar
 
 def _arrow(colour: str, lw: float = 1.5) -> FancyArrowPatch:
     return FancyArrowPatch((0.0, 0.0), (0.0, 0.0), color=colour, lw=lw, animated=True, **ARROW)
+
+
+READOUT_FONT = "DejaVu Sans Mono"  # the numbers drawn every frame (matplotlib ships it): one advance per character
+STAMP_PAD = 2  # px of a glyph's cell around its advance (side bearings, the degree sign)
+
+
+class GlyphStamps:
+    """The alpha masks of single characters of READOUT_FONT at one size, each rendered once by matplotlib onto a
+    transparent canvas, and strings stamped from them: a monospace font gives every character the same whole-pixel
+    advance (matplotlib's hinting), so a string is its characters' masks side by side. (Drawing a Text costs about
+    1.5 ms and 0.3 ms a glyph on this machine's loaded cores: most of a frame, before; a stamp is array copies.)"""
+
+    def __init__(self, size_pt: float, dpi: float) -> None:
+        self.prop = FontProperties(family=READOUT_FONT, size=size_pt)
+        self.dpi = dpi
+        measure = FigureCanvasAgg(Figure(dpi=dpi)).get_renderer()
+        one = measure.get_text_width_height_descent("0", self.prop, False)[0]
+        many = measure.get_text_width_height_descent("0" * 21, self.prop, False)[0]
+        self.advance = int(round((many - one) / 20))
+        _, height, descent = measure.get_text_width_height_descent("Ag|°_", self.prop, False)
+        self.height, self.descent = float(height), float(descent)  # px, of a line of text (matplotlib's layout box)
+        self.baseline = STAMP_PAD + math.ceil(descent)  # rows of a cell below the baseline
+        self.rows = self.baseline + math.ceil(height - descent) + STAMP_PAD
+        self._masks: dict[str, np.ndarray] = {}
+
+    def mask(self, ch: str) -> np.ndarray:
+        """(rows, advance + 2 pad) coverage of ``ch`` in [0, 1], top row first, its pen at column ``STAMP_PAD``."""
+        if ch not in self._masks:
+            width = self.advance + 2 * STAMP_PAD
+            fig = Figure(figsize=(width / self.dpi, self.rows / self.dpi), dpi=self.dpi)
+            fig.patch.set_alpha(0.0)
+            canvas = FigureCanvasAgg(fig)
+            fig.text(STAMP_PAD, self.baseline, ch, fontproperties=self.prop, color="k", transform=IdentityTransform())
+            canvas.draw()
+            self._masks[ch] = np.asarray(canvas.buffer_rgba())[:, :, 3].astype(np.float32) / 255.0
+        return self._masks[ch]
+
+    def stamp(self, text: str) -> np.ndarray:
+        """(rows, len(text) x advance + 2 pad) coverage of ``text``, its pen starting at column ``STAMP_PAD``."""
+        out = np.zeros((self.rows, len(text) * self.advance + 2 * STAMP_PAD), np.float32)
+        for k, ch in enumerate(text):
+            if not ch.isspace():
+                cell = out[:, k * self.advance:k * self.advance + self.advance + 2 * STAMP_PAD]
+                np.maximum(cell, self.mask(ch), out=cell)
+        return out
+
+
+_STAMPS: dict[tuple[float, float], GlyphStamps] = {}
+
+
+def glyph_stamps(size_pt: float, dpi: float) -> GlyphStamps:
+    """The process's GlyphStamps of a size (points) and resolution (dots per inch)."""
+    key = (float(size_pt), float(dpi))
+    if key not in _STAMPS:
+        _STAMPS[key] = GlyphStamps(*key)
+    return _STAMPS[key]
+
+
+class Readout(Text):
+    """A Text drawn as a stamp of cached glyphs (GlyphStamps) in READOUT_FONT: the numbers a frame redraws every time.
+    ``set_text``, colour, alpha, ``ha`` (left, center, right) and ``va`` (baseline, bottom, center, top) as a Text;
+    no rotation, no clipping, one line."""
+
+    def draw(self, renderer) -> None:
+        text = self.get_text()
+        if not self.get_visible() or not text:
+            return
+        stamps = glyph_stamps(self.get_fontsize(), self.figure.dpi)
+        coverage = stamps.stamp(text)
+        x, y = self.get_transform().transform(self.get_unitless_position())
+        width = len(text) * stamps.advance
+        x -= {"left": 0.0, "center": 0.5 * width, "right": width}[self.get_horizontalalignment()]
+        y += {"baseline": 0.0, "bottom": stamps.descent, "top": stamps.descent - stamps.height,
+              "center": stamps.descent - 0.5 * stamps.height}.get(self.get_verticalalignment(), 0.0)
+        r, g, b, a = to_rgba(self.get_color(), self.get_alpha())
+        image = np.empty(coverage.shape + (4,), np.uint8)
+        image[..., 0], image[..., 1], image[..., 2] = round(255 * r), round(255 * g), round(255 * b)
+        image[..., 3] = np.round(255.0 * a * coverage)
+        gc = renderer.new_gc()
+        renderer.draw_image(gc, round(x) - STAMP_PAD, round(y) - stamps.baseline, image[::-1])  # rows bottom up
+        gc.restore()
+        self.stale = False
+
+
+def _readout(parent, x: float, y: float, **props) -> Readout:
+    """A Readout added to ``parent`` (an Axes, or the Figure with figure coordinates)."""
+    if isinstance(parent, Figure):
+        props.setdefault("transform", parent.transFigure)
+    text = Readout(x, y, "", **props)
+    parent.add_artist(text)
+    return text
 
 
 @dataclass
@@ -294,10 +391,10 @@ class Renderer:
                    (TRACK, CORRIDOR, SHIP_TRAIL, GEAR_TRAIL)]
         ax.legend(proxies, ["track", "corridor", "ship's trail", "gear's trail"], loc="lower left",
                   fontsize=FONT["legend"], framealpha=0.8)
-        self.overlay_labels = [self._animated(ax.text(0.98, 0.03 + 0.045 * k, "", color=c, fontsize=FONT["legend"],
-                                                      ha="right", transform=ax.transAxes))
+        self.overlay_labels = [self._animated(_readout(ax, 0.98, 0.03 + 0.045 * k, color=c, fontsize=FONT["legend"],
+                                                       ha="right", transform=ax.transAxes))
                                for k, c in enumerate(OVERLAY_COLOURS)]
-        self.title = self._animated(self.fig.text(*TITLE_AT, "", fontsize=FONT["title"]))
+        self.title = self._animated(_readout(self.fig, *TITLE_AT, fontsize=FONT["title"]))
         self._build_weather()
 
     def _build_weather(self) -> None:
@@ -314,8 +411,8 @@ class Renderer:
             arrow = self._animated(_arrow(colour))
             ax.add_patch(arrow)
             self.weather_arrows.append(arrow)
-            self.weather_values.append(self._animated(ax.text(tx, y0 - ty, "", fontsize=FONT["weather"], color=colour,
-                                                              va="center")))
+            self.weather_values.append(self._animated(_readout(ax, tx, y0 - ty, fontsize=FONT["weather"], color=colour,
+                                                               va="center")))
 
     def _build_zooms(self) -> None:
         """The ship's and the gear's zoom: fixed axes around (0, 0), true scale, a scale bar; the contents move."""
@@ -338,7 +435,7 @@ class Renderer:
                 ax.text(0.5, 0.5, "no towed gear", ha="center", va="center", fontsize=FONT["zoom"], transform=ax.transAxes)
                 continue
             ax.text(0.0, 1.03, f"{name}, track up", fontsize=FONT["zoom"], transform=ax.transAxes)  # static
-            title = self._animated(ax.text(1.0, 1.03, "", fontsize=FONT["zoom"], ha="right", transform=ax.transAxes))
+            title = self._animated(_readout(ax, 1.0, 1.03, fontsize=FONT["zoom"], ha="right", transform=ax.transAxes))
             scale = nice_length(SCALE_BAR_FRACTION * 2 * hw)
             x0, y0 = -hw + 0.1 * hw, -hh + 0.1 * hh
             ax.plot([x0, x0 + scale], [y0, y0], **SCALE_BAR)
@@ -366,8 +463,8 @@ class Renderer:
             ax.add_patch(bar)
             self.bars.append(bar)
             ax.text(0.0, 1.15, self.BARS[k], fontsize=FONT["label"], transform=ax.transAxes)
-            self.bar_titles.append(self._animated(ax.text(1.0, 1.15, "", fontsize=FONT["label"], ha="right",
-                                                          transform=ax.transAxes)))
+            self.bar_titles.append(self._animated(_readout(ax, 1.0, 1.15, fontsize=FONT["label"], ha="right",
+                                                           transform=ax.transAxes)))
         ax = self.fig.add_axes(THRUSTER_AXES)
         ax.add_patch(Polygon(self.outline[:, ::-1] / m.lpp, closed=True, **PANEL_HULL))  # (starboard, ahead) axes
         ax.set_xlim(-0.6, 0.6)
@@ -377,8 +474,8 @@ class Renderer:
         self.thrust_arrow = self._animated(_arrow(THRUST_COLOUR))
         ax.add_patch(self.thrust_arrow)
         ax.text(0.0, 1.14, "thruster", fontsize=FONT["label"], transform=ax.transAxes)  # its value below it: the
-        self.thrust_title = self._animated(ax.text(0.0, 1.02, "", fontsize=FONT["label"],  # column is narrow
-                                                   transform=ax.transAxes))
+        self.thrust_title = self._animated(_readout(ax, 0.0, 1.02, fontsize=FONT["label"],  # column is narrow
+                                                    transform=ax.transAxes))
 
     # ------------------------------------------------------------------ one frame
     def forget(self, ships: Optional[Iterable[int]] = None) -> None:

@@ -421,3 +421,31 @@ def test_warnings_users_see_are_plain_text(monkeypatch):
     with pytest.warns(UserWarning) as record:
         TrackKeepingEnv().render()
     assert str(record[0].message) == "render() called with render_mode None: pass render_mode='rgb_array' or 'human' to gym.make"
+
+
+@pytest.mark.parametrize("ha, va", [("left", "baseline"), ("right", "center"), ("center", "bottom"), ("left", "top")])
+def test_a_readout_is_drawn_where_and_as_matplotlib_draws_the_same_text(ha, va):
+    """The numbers a frame redraws are stamped from cached glyphs (envs.render.Readout): the stamp of a string lands
+    where matplotlib's own Text of it in the same monospace font does (ink box within a pixel), with the same ink."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.text import Text
+
+    from envs.render import READOUT_FONT, Readout
+
+    def ink(cls) -> np.ndarray:
+        fig = Figure(figsize=(3, 1), dpi=100)
+        canvas = FigureCanvasAgg(fig)
+        text = cls(0.5, 0.5, "e -12.7 m from 330°", fontsize=8, family=READOUT_FONT, color="tab:green", ha=ha, va=va,
+                   transform=fig.transFigure)
+        fig.add_artist(text)
+        canvas.draw()
+        return 255.0 - np.asarray(canvas.buffer_rgba())[:, :, :3].astype(float).min(axis=-1)
+
+    ours, theirs = ink(Readout), ink(Text)
+    boxes = []
+    for image in (ours, theirs):
+        rows, cols = np.nonzero(image > 60)
+        boxes.append([rows.min(), rows.max(), cols.min(), cols.max()])
+    np.testing.assert_allclose(boxes[0], boxes[1], atol=1)
+    assert ours.sum() == pytest.approx(theirs.sum(), rel=0.1)
