@@ -14,7 +14,7 @@ env:
       - 2
 n_envs: 64
 timesteps: 8000000
-wall_limit_s: 1200.0
+wall_limit_s: 4500.0
 seed: 0
 torch_threads: 1
 description: SAC 128x128, 64 ships, unconstrained
@@ -44,7 +44,7 @@ hyperparameters:
   learning_starts: 20000
   batch_size: 256
   tau: 0.005
-  gamma: 0.99
+  gamma: 0.998
   train_freq: 1
   gradient_steps: 4
   ent_coef: auto
