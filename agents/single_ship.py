@@ -15,7 +15,9 @@ is what the benchmark needs; a user with one environment wants this:
 ``predict`` takes one observation (obs_dim,) and returns one action (act_dim,), or a batch (n, obs_dim) with a
 vector env's info and returns (n, act_dim). The info of ``env.reset`` (it has no instrument keys) starts a new
 episode for the controller, with the instruments of the ship at rest (``agents.base.reset_instruments``); so
-does a batch of another size, or a step info whose clock went back. ``load_policy(folder)`` is the one call that
+does a batch of another size, or a step info whose clock went back. A controller restarts all its ships at
+once: for a vector env whose ships end at different steps (autoreset), drive the batched interface as
+agents.runner does, which ignores a ship once its episode has ended. ``load_policy(folder)`` is the one call that
 restores a shipped or trained SB3 policy with its algorithm class, its observation normaliser and the shield it
 was trained behind, so that it acts exactly as in the benchmark (tests/test_single_ship.py compares them).
 """
