@@ -9,13 +9,15 @@ which speed it pays (the trawl speed or the surge log), mpc.shooting; the comman
 rpm, thruster force vector), so the env's actuator limits and clip counting apply as to every controller.
 ``last_decision_s`` holds each ship's sample time (observer included); ``diagnostics()`` sums the ships'
 counters (solves, failures, timeouts, fallbacks, errors, cold starts); ``predicted_paths()`` gives each ship's last plan
-of midships and gear in earth coordinates (m), which agents.enjoy draws over the frames.
+of midships and gear in earth coordinates (m), which agents.enjoy draws over the frames; ``record(ship)`` the ship's
+per-sample record since its last reset (mpc.record.MpcRecord: ``as_arrays()``, ``to_csv``, ``plot``; params
+``record: false`` keeps none).
 """
 from __future__ import annotations
 
 import math
 import time
-from typing import Any, Mapping, Optional, Sequence
+from typing import TYPE_CHECKING, Any, Mapping, Optional, Sequence
 
 import numpy as np
 from pydantic import Field
@@ -26,6 +28,9 @@ from envs.config import NonNegative
 
 from .base import Controller, ControllerContext
 from .gear_line import GearLine, GearLineSpec
+
+if TYPE_CHECKING:
+    from mpc.record import MpcRecord
 
 
 LEG_JUMP_M = 50.0  # m: a rise of the waypoint distance by more than this is a new leg
@@ -45,12 +50,14 @@ class MPCParams(Frozen):
     """``config``: the MPC config (configs/mpc/); ``overrides``: its top-level keys merged over it; ``gear``: the
     gear's line (agents.gear_line) the ship keeps on the gear's task with the MPC config's ``gear.steering: line``;
     ``turn_advance_m``: how far before a waypoint the gear line holds its offset for the turn (m: the MPC's plan sees
-    the next leg only past the waypoint's perpendicular, its turn starts about that far before)."""
+    the next leg only past the waypoint's perpendicular, its turn starts about that far before); ``record``: keep each
+    ship's per-sample record (mpc.record; it only observes: the actions are the same without)."""
 
     config: str = "mpc"
     overrides: dict[str, Any] = Field(default_factory=dict)
     gear: GearLineSpec = GearLineSpec()
     turn_advance_m: NonNegative = 100.0
+    record: bool = True
 
 
 def measurements(decoded: Mapping[str, np.ndarray], info: Mapping[str, np.ndarray], i: int, azimuth_prev: float | None,
@@ -107,7 +114,7 @@ class MPCController(Controller):
 
         self._check_reset(n, seeds)
         while len(self.ships) < n:
-            self.ships.append(ShipMpc(self.build, self.config, self.limits))
+            self.ships.append(ShipMpc(self.build, self.config, self.limits, record=self.params.record))
         self.ships = self.ships[:n]
         for ship in self.ships:
             ship.reset()
@@ -205,6 +212,18 @@ class MPCController(Controller):
                 out["gear_north_m"][i], out["gear_east_m"][i] = track_to_earth(plan["gear_x"] + slide, plan["gear_y"], leg)
         out["time_s"] = np.arange(nodes) * grid.interval_s
         return out
+
+    def record(self, ship: int = 0) -> "MpcRecord":
+        """Ship ``ship``'s per-sample record since the last ``reset`` (an mpc.record.MpcRecord, live: it grows with
+        each ``act``): ``.as_arrays()`` gives one row per sample (solver path, status, iterations, cost, KKT residual,
+        slacks, the predicted torque, load and power over the horizon, times; keys and units in mpc.record),
+        ``.to_csv(path)``, ``.plot(path)``. The plans' paths in earth coordinates: ``predicted_paths``."""
+        if not 0 <= ship < len(self.ships):
+            raise IndexError(f"ship {ship}: the controller has {len(self.ships)} ships (reset(n) sets them)")
+        rec = self.ships[ship].record
+        if rec is None:
+            raise RuntimeError("this MPC keeps no record (params record: false)")
+        return rec
 
     def diagnostics(self) -> dict[str, float]:
         total: dict[str, float] = {}

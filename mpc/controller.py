@@ -11,6 +11,10 @@ real-time iteration (mpc.planner) is taken; the first interval's inputs become c
 iterations). Anything that goes wrong in a sample (a failed or late QP, an exception in the solver or the
 filter) applies the shifted previous plan and is counted; nothing propagates to the evaluation.
 
+Each sample is recorded (``ShipMpc.record``, mpc.record: the solver's path, status, iterations, cost, KKT residual,
+slacks, the plan's predicted torque, load and power over the horizon, the times) after its commands are final: the
+record only reads, so the commands are the same with it or without (``record=False``).
+
 Frame: the active leg's track frame (x along, y across to starboard, angles from the leg's course), in which
 the observation's cross-track error and heading error are given directly. A new leg rotates the estimate.
 """
@@ -20,6 +24,7 @@ import logging
 import math
 import time
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Optional
 
 import numpy as np
@@ -29,8 +34,10 @@ from ship.model import ShipModel
 
 from .config import MpcConfig
 from .observer import DisturbanceObserver, ObserverFunctions
-from .planner import ActuatorBounds, Planner, PlannerCounters, constraint_upper_bounds, cost_parameters
+from .planner import ActuatorBounds, Planner, PlannerCounters, constraint_upper_bounds, cost_parameters, slack_penalties
 from .prediction import Prediction
+from .qp import QpResult
+from .record import PATHS, MpcRecord, PlanMetrics, RecordLayout, plan_terms, status_name
 from .shooting import Grid, ShootingFunction
 
 log = logging.getLogger(__name__)
@@ -66,6 +73,11 @@ class MpcBuild:
         self.observer_functions = ObserverFunctions(self.pred, dt, config.observer.rk4_step_s)
         self.build_s = time.perf_counter() - started
 
+    @cached_property
+    def plan_metrics(self) -> PlanMetrics:
+        """The record's compiled evaluation of a plan (mpc.record), built when a ship first records."""
+        return PlanMetrics(self.pred, self.grid)
+
 
 _BUILDS: dict = {}
 
@@ -80,6 +92,18 @@ def build_for(model: ShipModel, config: MpcConfig, dt: float) -> MpcBuild:
 
 
 @dataclass
+class SampleNote:
+    """What one sample's solve did, for the record: the path (a name of mpc.record.PATHS), the solver's result, the
+    solve's wall time (s), the cost parameters of the sample (None until computed) and, without a result, a status."""
+
+    path: str = "error"
+    result: Optional[QpResult] = None
+    solve_s: float = 0.0
+    c: Optional[np.ndarray] = None
+    status: str = ""
+
+
+@dataclass
 class ShipCounters:
     samples: int = 0
     fallbacks: int = 0  # samples that applied the shifted previous plan (all causes)
@@ -88,9 +112,10 @@ class ShipCounters:
 
 
 class ShipMpc:
-    """The MPC of one ship (see the module docstring)."""
+    """The MPC of one ship (see the module docstring). ``record``: keep the per-sample record (``self.record``, an
+    mpc.record.MpcRecord; None without)."""
 
-    def __init__(self, build: MpcBuild, config: MpcConfig, limits: TaskLimits) -> None:
+    def __init__(self, build: MpcBuild, config: MpcConfig, limits: TaskLimits, record: bool = True) -> None:
         self.build, self.config, self.limits = build, config, limits
         pred = build.pred
         self.pred = pred
@@ -120,6 +145,21 @@ class ShipMpc:
         self._shifted = False
         self._crab: Optional[float] = None  # rad: the settled tow's heading in the estimated weather (gear.heading_reference)
         self._crab_age = 0.0  # s since it was computed
+        self._note = SampleNote()
+        self.record: Optional[MpcRecord] = MpcRecord(self._record_layout()) if record else None
+        self._plan_terms = plan_terms(self.planner.terminal_factor, slack_penalties(config),
+                                      config.constraints.penalty_quadratic, self.planner.input_span)
+
+    def _power_limit(self) -> float:
+        """The thruster's planned power limit, P / P_rated (1 without a thruster)."""
+        if not self.pred.has_thruster:
+            return 1.0
+        return self.config.constraints.thruster_power_kw * 1e3 / self.pred.model.thruster.rated_power
+
+    def _record_layout(self) -> RecordLayout:
+        c = self.config.constraints
+        return RecordLayout(nodes=self.build.grid.intervals + 1, interval_s=self.build.grid.interval_s, dt=self.limits.dt,
+                            torque_limit=1.0 - c.torque_margin if c.torque else math.inf, power_limit=self._power_limit())
 
     # ------------------------------------------------------------------ references
     def _holding_the_line(self, x: np.ndarray, env: np.ndarray) -> np.ndarray:
@@ -163,7 +203,7 @@ class ShipMpc:
                 **({"w_heading": math.sqrt(self.config.gear.heading_weight * self.build.grid.interval_s)}
                    if line_mode else {}),
                 "heading_limit": max(math.radians(c.heading_max_deg), abs(heading) + math.radians(c.heading_margin_deg)),
-                "power_limit": c.thruster_power_kw * 1e3 / self.pred.model.thruster.rated_power if self.pred.has_thruster else 1.0}
+                "power_limit": self._power_limit()}
 
     def _settled_crab(self, env: np.ndarray, fallback: float) -> float:
         """The heading (rad from the leg's course) of the settled tow in the estimated weather (ship.trim on the
@@ -195,12 +235,15 @@ class ShipMpc:
         pl = self.planner
         pl.counters = PlannerCounters()
         pl.X = pl.U = pl.S = pl.plan_X = pl.plan_U = None
-        pl.age, pl.last_result, pl.last_solve_s = 0.0, None, 0.0
+        pl.age, pl.last_result, pl.last_nlp, pl.last_outcome, pl.last_solve_s = 0.0, None, None, "", 0.0
         self.last_inputs = self.last_commands = self.last_x = self.last_p = None
         self.last_sample_s = self.last_sample_cpu_s = 0.0
         self.side = 1.0
         self._shifted = False
         self._crab, self._crab_age = None, 0.0
+        self._note = SampleNote()
+        if self.record is not None:
+            self.record.clear()
 
     def step(self, y: dict, wind: tuple[float, float], line_m: float = 0.0) -> dict:
         """Commands (ship.layout.COMMANDS names) for measurements ``y`` (observer MEASUREMENTS names, SI, psi the
@@ -210,16 +253,20 @@ class ShipMpc:
         started, cpu = time.perf_counter(), time.thread_time()
         self.counters.samples += 1
         self._shifted = False
+        self._note = SampleNote()
         try:
             commands = self._step(y, wind, line_m)
         except (RuntimeError, ValueError, np.linalg.LinAlgError, FloatingPointError) as exc:
             self.counters.errors += 1
             self.counters.fallbacks += 1
             log.warning("MPC sample failed (%s): applying the shifted previous plan", exc)
+            self._note.path, self._note.result, self._note.status = "error", None, f"error: {exc}"
             commands = self._fallback_commands(y)
         self.last_commands = commands
         self.last_sample_s = time.perf_counter() - started
         self.last_sample_cpu_s = time.thread_time() - cpu
+        if self.record is not None:
+            self._record_sample()
         return commands
 
     def _step(self, y: dict, wind: tuple[float, float], line_m: float) -> dict:
@@ -241,26 +288,39 @@ class ShipMpc:
         self.last_p = p  # the parameters of this interval, for the filter's next time update
         x = obs.prediction_state()
         c = cost_parameters(self.config, self.build.grid.interval_s, self.references(x, env, p, line_m))
+        note = self._note
+        note.c = c
         if not self.started:
-            self._cold_start(x, p, c)
+            solve_started = time.perf_counter()
+            note.path, note.result = self._cold_start(x, p, c)
+            note.solve_s = time.perf_counter() - solve_started
             self.started = True
         else:
-            self.planner.shift(dt)
+            pl = self.planner
+            pl.shift(dt)
             self._shifted = True
             nlp = None
             if self.config.solver.mode == "ipopt":
                 from .nlp import solve_ipopt as nlp
-            if not self.planner.iterate(x, p, c, self.constraint_upper, force_failure=self.force_failure, nlp=nlp):
+            accepted = pl.iterate(x, p, c, self.constraint_upper, force_failure=self.force_failure, nlp=nlp)
+            if not accepted:
                 self.counters.fallbacks += 1
+            if accepted:
+                note.path = "rti" if nlp is None else "ipopt"
+            else:
+                note.path = "timeout" if pl.last_outcome == "timeout" else "qp_failed"
+            note.result, note.solve_s = pl.last_result, pl.last_solve_s
         u0 = self.planner.first_inputs()
         self.last_x = x
         commands = pred.commands_for_inputs(x, u0, dt)
         self.last_inputs = self._realised_inputs(x, commands)
         return commands
 
-    def _cold_start(self, x: np.ndarray, p: np.ndarray, c: np.ndarray) -> None:
+    def _cold_start(self, x: np.ndarray, p: np.ndarray, c: np.ndarray) -> tuple[str, Optional[QpResult]]:
         """The first plan of an episode: a few damped SQP steps from the held-actuator rollout (they bring the plan
-        near the solution cheaply), then IPOPT on the full NLP (``cold_start: ipopt``) or SQP to convergence."""
+        near the solution cheaply), then IPOPT on the full NLP (``cold_start: ipopt``) or SQP to convergence.
+        Returns the record's path (``cold_ipopt``, ``cold_sqp``, ``cold_failed``) and the result of the solve that
+        made the plan (IPOPT's, or the last SQP iteration's QP)."""
         pl, solver = self.planner, self.config.solver
         pl.counters.cold_starts += 1
         pl.initial_plan(x, p)
@@ -272,10 +332,11 @@ class ShipMpc:
             ok = solve_ipopt(pl, x, p, c, self.constraint_upper, solver.ipopt_max_iter)
             if ok:
                 pl._remember()
-        if not ok:
-            ok = pl.converge(x, p, c, self.constraint_upper, solver.cold_start_iterations)
+                return "cold_ipopt", pl.last_nlp
+        ok = pl.converge(x, p, c, self.constraint_upper, solver.cold_start_iterations)
         if not ok:
             pl.counters.cold_start_failures += 1
+        return ("cold_sqp" if ok else "cold_failed"), pl.last_result
 
     def _realised_inputs(self, x: np.ndarray, commands: dict) -> np.ndarray:
         """The prediction inputs the plant will realise for ``commands`` from the estimated actuators."""
@@ -342,6 +403,22 @@ class ShipMpc:
                 states(plan, ix)
         if self.last_x is not None:
             states(self.last_x, ix)
+
+    def _record_sample(self) -> None:
+        """Append this sample's row to the record (mpc.record): the note's path and result, the clocks, and the applied
+        plan's evaluation (PlanMetrics: cost, step, slacks, constraints, predicted signals, cross-tracks). Reads only."""
+        note, pl, res = self._note, self.planner, self._note.result
+        sample = ((self.counters.samples - 1) * self.limits.dt, PATHS.index(note.path), float(res is not None and res.success),
+                  res.iterations if res is not None else -1, res.kkt_residual if res is not None else math.nan,
+                  note.solve_s, self.last_sample_s, self.last_sample_cpu_s)
+        plan = None
+        if pl.X is not None and note.c is not None and self.last_p is not None:
+            step = res.dU if note.path == "rti" else None
+            try:
+                plan = self.build.plan_metrics.evaluate(pl.X, pl.U, pl.S, step, self.last_p, note.c, self._plan_terms)
+            except (RuntimeError, FloatingPointError) as exc:  # the record never fails a sample: NaN there
+                log.warning("MPC record: the plan's evaluation failed (%s)", exc)
+        self.record.append(sample, plan, status_name(res.status) if res is not None else note.status)
 
     def planned_positions(self) -> Optional[dict[str, np.ndarray]]:
         """The present plan's positions at its nodes (``intervals`` + 1, ``interval_s`` apart, the first now), in the

@@ -13,7 +13,7 @@ import casadi as ca
 import numpy as np
 
 from .planner import Planner, slack_penalties
-from .qp import INF
+from .qp import INF, QpResult
 from .shooting import CONSTRAINT_SLACK, CONSTRAINTS, SLACKS, constraint_expressions, residual_expressions
 
 
@@ -57,7 +57,8 @@ class IpoptProblem:
 
     def solve(self, planner: Planner, x0: np.ndarray, p: np.ndarray, c: np.ndarray, constraint_upper: np.ndarray) -> bool:
         """Solve from the planner's plan; on success the plan (X, U, S) becomes IPOPT's solution (the caller accepts
-        it). True if IPOPT succeeded."""
+        it). True if IPOPT succeeded. The solve's status, iterations and final dual infeasibility go to
+        ``planner.last_nlp`` (mpc.record)."""
         N, nx, nu, ns = self.N, self.nx, self.nu, self.ns
         b = planner.bounds
         xl, xu = np.full((N + 1, nx), -INF), np.full((N + 1, nx), INF)
@@ -74,7 +75,9 @@ class IpoptProblem:
         lbg = np.concatenate([np.zeros(self.n_gap), np.full(self.n_con, -np.inf)])
         ubg = np.concatenate([np.zeros(self.n_gap), np.tile(np.where(constraint_upper >= INF, np.inf, constraint_upper), N)])
         sol = self.solver(x0=np.clip(w0, lbw, ubw), lbx=lbw, ubx=ubw, lbg=lbg, ubg=ubg, p=np.concatenate([p, c]))
-        ok = bool(self.solver.stats()["success"])
+        stats = self.solver.stats()
+        ok = bool(stats["success"])
+        planner.last_nlp = ipopt_result(stats)
         w = np.asarray(sol["x"]).ravel()
         if ok and np.isfinite(w).all():
             planner.X = w[: (N + 1) * nx].reshape(N + 1, nx) * self.x_scale
@@ -82,6 +85,14 @@ class IpoptProblem:
             planner.S = w[(N + 1) * nx + N * nu:].reshape(N, ns)
             return True
         return False
+
+
+def ipopt_result(stats: dict) -> QpResult:
+    """IPOPT's ``stats()`` as a QpResult without steps: success, return status, iterations and the final dual
+    infeasibility inf_du (IPOPT's scaled stationarity residual) as ``kkt_residual``."""
+    inf_du = stats.get("iterations", {}).get("inf_du") or [np.nan]
+    return QpResult(bool(stats.get("success", False)), str(stats.get("return_status", "")), None, None, None,
+                    int(stats.get("iter_count", -1)), float(inf_du[-1]))
 
 
 _PROBLEMS: dict = {}

@@ -73,7 +73,10 @@ class Planner:
         if self.pred.has_thruster:
             self.step_limit.update(azimuth=lim.azimuth_rad, thrust=lim.thrust_kn * 1e3)
         self.actuators = [n for n in ("delta", "n_ref", "azimuth", "thrust") if n in ix]
-        self.last_result: QpResult | None = None
+        self.last_result: QpResult | None = None  # the last QP's (RTI or SQP iteration), or the NLP's in mode ipopt
+        self.last_nlp: QpResult | None = None  # the last IPOPT solve's status, iterations and inf_du (mpc.nlp)
+        self.last_outcome = ""  # of the last ``iterate``: "accepted", "failed" or "timeout"
+        self.input_span = np.maximum(bounds.input_upper - bounds.input_lower, 1e-9)  # each input's range: a step's unit
         if self.pred.has_thruster:
             h = self.grid.interval_s / self.grid.rk4_steps
             self._lag_factor = rk4_lag_factor(h, self.pred.model.thruster.time_constant, self.grid.rk4_steps)
@@ -177,8 +180,11 @@ class Planner:
         try:
             if nlp is not None:
                 X, U, S = self.X.copy(), self.U.copy(), self.S
+                self.last_nlp = None
                 ok = nlp(self, x_measured, p, c, constraint_upper, self.config.solver.ipopt_max_iter)
-                res = QpResult(ok, "ipopt ok" if ok else "ipopt failed", None, None, None, -1)
+                stats = self.last_nlp or QpResult(ok, "", None, None, None, -1)  # an nlp that reports no stats
+                res = QpResult(ok, "ipopt ok" if ok else "ipopt failed", None, None, None, stats.iterations,
+                               stats.kkt_residual)
                 if not ok:
                     self.X, self.U, self.S = X, U, S
             else:
@@ -193,8 +199,10 @@ class Planner:
         if not res.success:
             self.counters.failures += 1
             self.counters.fallbacks += 1
+            self.last_outcome = "failed"
             return False
         if self.last_solve_s > self.config.solver.time_budget_s:
+            self.last_outcome = "timeout"
             self.counters.timeouts += 1
             self.counters.fallbacks += 1
             if nlp is not None:  # the late NLP solution is discarded: back to the shifted plan
@@ -204,22 +212,27 @@ class Planner:
             self._accept(res)
         else:
             self._remember()
+        self.last_outcome = "accepted"
         return True
 
     def converge(self, x_measured: np.ndarray, p: np.ndarray, c: np.ndarray, constraint_upper: np.ndarray,
                  iterations: int, tolerance: float = 1e-3) -> bool:
         """SQP iterations (with the step limits) until the input steps are below ``tolerance`` (in units of the
-        input bounds' range); True if converged."""
-        span = np.maximum(self.bounds.input_upper - self.bounds.input_lower, 1e-9)
+        input bounds' range); True if converged. ``last_result`` is the last iteration's QP."""
         for _ in range(iterations):
             self.consistent_actuators(x_measured)
             res = self._sqp_step(x_measured, p, c, constraint_upper)
+            self.last_result = res
             if not res.success:
                 return False
             self._accept(res)
-            if np.max(np.abs(res.dU) / span) < tolerance:
+            if self.step_size(res) < tolerance:
                 return True
         return False
+
+    def step_size(self, res: QpResult) -> float:
+        """A QP step's largest input change in units of the input bounds' range (the SQP convergence measure)."""
+        return float(np.max(np.abs(res.dU) / self.input_span))
 
     def first_inputs(self) -> np.ndarray:
         """The inputs of the plan's first interval (to apply over the next control interval)."""

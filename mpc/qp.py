@@ -22,6 +22,7 @@ HPIPM is called directly through ``casadi.conic`` (embedding it in an MX functio
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import casadi as ca
@@ -49,6 +50,9 @@ class QpResult:
     dU: np.ndarray  # (N, nu)
     S: np.ndarray  # (N, ns) slacks of the constraints at nodes 1..N
     iterations: int
+    # the NLP's stationarity at the linearisation point with the QP's multipliers, |grad_w L|_inf = |H w|_inf (the QP's
+    # scaled variables; GaussNewtonQp._stationarity); IPOPT: its final dual infeasibility inf_du; NaN when unknown
+    kkt_residual: float = math.nan
 
 
 class GaussNewtonQp:
@@ -180,4 +184,16 @@ class GaussNewtonQp:
         dU = W[:, nx:nx + nu] * du
         S = W[:, nx + nu:] / self.slack_scale  # back in units of g
         success = bool(stats.get("success", False)) and bool(np.isfinite(w).all())
-        return QpResult(success, str(stats.get("return_status", "")), dX, dU, S, int(stats.get("iter_count", -1)))
+        return QpResult(success, str(stats.get("return_status", "")), dX, dU, S, int(stats.get("iter_count", -1)),
+                        self._stationarity(Hb, HN, W, w[N * nb:]))
+
+    @staticmethod
+    def _stationarity(Hb: np.ndarray, HN: np.ndarray, W: np.ndarray, wN: np.ndarray) -> float:
+        """The NLP's KKT stationarity at the linearisation point with the QP's multipliers, |grad_w L|_inf (scaled
+        variables). The QP's optimality, H w + grad f + A' lam = 0 (lam with the bounds' multipliers), makes it |H w|,
+        H the QP's Hessian (Gauss-Newton, Levenberg, proximal) and w its step: 0 when the real-time iterations have
+        converged. Computed from H w because CasADi's HPIPM interface returns neither HPIPM's residuals nor the
+        dynamics rows' multipliers (its lam_a holds the inequality rows only). Hb (N, nb, nb), HN: the stage and
+        terminal Hessian blocks; W (N, nb), wN: the step."""
+        stages = np.einsum("kij,kj->ki", Hb, W)
+        return float(max(np.abs(stages).max(), np.abs(HN @ wN).max()))
