@@ -128,7 +128,7 @@ TARGETS = {
         "exclude": ["envs/render.py", "envs/bench.py"],
         "tests": ["tests/test_env_values.py", "tests/test_env_task.py", "tests/test_env_defects.py",
                   "tests/test_env_tools.py", "tests/test_envs.py", "tests/test_env_contracts.py",
-                  "tests/test_track_turns.py", "tests/test_env_vessel.py"],
+                  "tests/test_track_turns.py", "tests/test_env_vessel.py", "tests/test_safe_rl.py"],
         "deselect": [
             *(f"tests/test_env_defects.py::test_along_track_and_waypoint_distance_stay_in_range[trawlgym/TrackKeeping-{p}-v0]"
               for p in ("BF6", "BF7", "BF8", "PaperCombinedBF6", "PaperCombinedBF7", "PaperCombinedBF8",
@@ -174,7 +174,7 @@ TARGETS = {
                     "agents/ray_backend.py", "agents/training/ray_backend.py"],
         "tests": ["tests/test_agents.py", "tests/test_benchmark.py", "tests/test_stats*.py",
                   "tests/test_generalisation_suite.py", "tests/test_rl_*.py", "tests/test_train*.py",
-                  "tests/test_lagrangian*.py",
+                  "tests/test_lagrangian*.py", "tests/test_plugins.py", "tests/test_single_ship.py", "tests/test_progress.py",
                   "tests/test_mpc.py::test_the_mpc_controller_steers_a_batch_in_the_env",
                   "tests/test_env_task.py::test_reward_orders_the_scripted_controllers_on_the_default_suite",
                   "tests/test_trim.py::test_the_autopilot_engages_bumplessly_on_a_settled_ship"],
