@@ -21,9 +21,9 @@ gear drawn over each frame (env overlays, envs.overlays). ``--video`` writes the
   (``--every``) since a GIF holds every frame.
 * ``.mp4``: H.264 through imageio and imageio-ffmpeg (the ``video`` extra: ``pip install 'trawlgym[video]'``),
   streamed frame by frame.
-gymnasium's own RecordVideo wrapper needs moviepy, which the project does not install: moviepy 2.x requires
-Pillow < 12 and the pinned matplotlib stack has Pillow 13 (.ci/constraints.txt). For a video of an env of one's
-own loop, ``open_video(path, fps)`` here takes ``render()`` frames one by one.
+gymnasium's own RecordVideo wrapper needs moviepy, which the ``video`` extra installs too (moviepy 2.x needs
+Pillow < 12: .ci/constraints.txt pins Pillow 11.3.0). For a video of an env of one's own loop, ``open_video(path,
+fps)`` here takes ``render()`` frames one by one.
 
 Without ``--video`` the episode runs and its summary is printed (``--show`` also shows the frames in a pyplot window
 where there is a display). A progress bar (tqdm) counts the steps on stderr (``--no-progress``). Bad arguments exit

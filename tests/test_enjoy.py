@@ -73,6 +73,30 @@ def test_an_mp4_streams_its_frames(tmp_path):
     reader.close()
 
 
+def test_gymnasiums_record_video_records_an_episode_with_the_video_extra(tmp_path):
+    """gymnasium.wrappers.RecordVideo (moviepy, in the video extra) writes an episode: one frame per step and the
+    reset's, at the env's render_fps."""
+    pytest.importorskip("moviepy")
+    import gymnasium as gym
+    import imageio.v2 as imageio
+
+    import envs  # noqa: F401
+
+    env = gym.wrappers.RecordVideo(gym.make(BF9, render_mode="rgb_array", config={"time_limit_s": 5}), str(tmp_path / "videos"),
+                                   episode_trigger=lambda episode: True, disable_logger=True)
+    env.reset(seed=0)
+    done = False
+    while not done:
+        _, _, terminated, truncated, _ = env.step(np.zeros(4, np.float32))
+        done = terminated or truncated
+    env.close()
+    (video,) = (tmp_path / "videos").glob("*.mp4")
+    reader = imageio.get_reader(video)
+    assert reader.count_frames() == 6  # the reset's frame and the 5 steps'
+    assert reader.get_meta_data()["fps"] == pytest.approx(env.metadata["render_fps"])
+    reader.close()
+
+
 @pytest.mark.parametrize("args, argument, says", [
     (["--video", "out.avi"], "--video", "expected a file ending in .gif or .mp4"),
     (["--video", "/no/such/folder/out.gif"], "--video", "does not exist"),
