@@ -5,20 +5,42 @@ The filter's state is the prediction state (mpc.prediction: ship, gear, shaft, a
 DISTURBANCES, each a random walk (offset-free MPC, Pannocchia & Rawlings 2003; reference/control.md 3):
 
     current_north, current_east   the water's velocity (m/s, in the frame the filter runs in)
-    bias_u, bias_r                surge and yaw acceleration biases (m/s^2, rad/s^2): the loads the model
-                                  does not know (wave drift, trawl and hull model error)
+    bias_u, bias_v, bias_r        surge, sway and yaw acceleration biases (m/s^2, m/s^2, rad/s^2; the prediction's
+                                  BIASES): the loads the model does not know (wave drift, trawl and hull model
+                                  error, a heavier gear)
 
-Why these four: the log measures the current along the ship (u - u_w) and the dynamics of u, v, r see the
-remaining loads; a lateral force bias and the lateral current cannot be told apart at a steady heading (both
-shift the sway and yaw balances the same way up to the hull's N_v/Y_v ratio), so the lateral part of any
-unmodelled load is carried by the current estimate and its yaw moment by bias_r. The process model is the
-prediction (smooth force code) over one control interval with the inputs that reproduce the commands the
-controller sent. Measurements, from envs.observations and agents.base's instruments (SI via decode):
+Why these five: the two-axis log measures the water velocity in body axes (u_w, v_w) and the GNSS the ground
+velocity (u, v), so the current is measured, c = ground velocity - water velocity, along and across the ship; the
+dynamics of u, v, r then see the remaining loads, each on its own axis. Without the transverse log a lateral force
+bias and the lateral current could not be told apart at a steady heading (both shift the sway and yaw balances the
+same way up to the hull's N_v/Y_v ratio), so there was no bias_v and the current estimate carried the lateral part
+of every unmodelled load (0.15-0.23 m/s mean error when the current was not from ahead, issue 18). A measurement dict
+without ``v_water`` still updates with the rest, and then bias_v and the current across share the sway balance as
+their priors say (the old ambiguity). The process model is the prediction (smooth force code) over one control
+interval with the inputs that reproduce the commands the controller sent; the biases reach the MPC's prediction as
+its bias parameters (``parameters``).
+
+The gear's drag is not a separate state, because it is not observable apart from the biases: the pull (ENVIRONMENT
+``pull``, the drag at the reference speed) enters the prediction only through the warp's tension on the ship,
+T = pull (v_a / V_ref)^2 along the warp at the towing point, i.e. only through u', v', r' (the taut gear's kinematics
+and every measured signal are independent of it), so d(x')/d(pull) = (v_a / V_ref)^2 M^-1 (e_x, e_y, x_tow e_y) is at
+every state a combination of the three bias columns, with no residual (tests/test_mpc_observer.py). In a steady tow
+that combination is constant, so the direction (d pull, -c d pull) of the augmented filter is unobservable: a drag
+state would take whatever share of the surge load its prior gave it, a head-wind error as gear drag as readily as a
+heavier net. It would become observable only through changes of the combination (speed through the water, the
+warp's bearing in a turn), against biases that random-walk over the same minutes. The one measured quantity that
+depends on the tension alone, the warp's catenary stretch seen by the trawl positioning, moves by 0.6 m for a 20 %
+heavier gear (2.7 to 3.3 m on the trawler's 500 m warps), below the 5 m the positioning is assumed good to. So a
+heavier gear is learnt as bias_u (its sway and yaw parts, when the warp is off the centreline, as bias_v and
+bias_r): its extra drag, 78 kN or 0.011 m/s^2 on the surge mass for the generalisation suite's 48 t gear, is found
+within about a minute (tests/test_mpc_observer.py), and the prediction carries it as that bias over the horizon.
+Measurements, from envs.observations and agents.base's instruments (SI via decode):
 
     x (along-track, dead-reckoned / waypoint distance), y (cross-track, GNSS), psi (gyro), u, v (GNSS velocity
-    in body axes), r (rate of turn), u_w (log: surge through the water), n (shaft rpm), Q_prop / Q_rated (the
-    propeller shaft's torque meter), delta, azimuth, thrust (actuator feedback), gear_aft, gear_starboard (trawl
-    positioning: the gear from the towing point, body axes)
+    in body axes), r (rate of turn), u_w, v_w (the two-axis log: surge and sway through the water, envs.observations
+    ``speed_through_water``, ``transverse_log``), n (shaft rpm), Q_prop / Q_rated (the propeller shaft's torque
+    meter), delta, azimuth, thrust (actuator feedback), gear_aft, gear_starboard (trawl positioning: the gear from
+    the towing point, body axes)
 
 The wind is not a filter state: the anemometer's apparent wind and the GNSS velocity give the true wind,
 low-passed (``wind_filter_s``) so the prediction uses the mean wind, not the gust of the moment; with
@@ -30,9 +52,9 @@ each axis (ASSUMED 5 m: an acoustic bearing good to about half a degree at 500 m
 prediction keeps the towing point-gear distance it starts with; the filter starts the gear at its measured position
 (without the measurement: where the steady tow would put it) and lets that distance follow the measured one,
 low-passed over ``warp_filter_s`` (the plant's warp stretches and sags with its tension), after each update. A
-measurement dict without the gear's keys updates with the rest. Initial prior: a
-ship that has been trawling straight (no drift through the water), so the current starts at the measured
-difference between the GNSS velocity and the log along the ship, and the ground sway across it.
+measurement dict without the gear's keys updates with the rest. Initial prior: the current starts at the
+measured difference between the GNSS velocity and the two-axis log (without the transverse log: a ship that has been
+trawling straight, no drift through the water, so the ground sway across is the current's), the biases at 0.
 Compiled (ship.codegen): the step with its Jacobian, the measurement with its Jacobian and the steady lateral
 load (for the controller's weather side), one C library.
 """
@@ -51,8 +73,8 @@ from ship.layout import ENV_IDX, ENVIRONMENT, IDX, STATE
 from .config import ObserverSpec
 from .prediction import Prediction
 
-DISTURBANCES = ("current_north", "current_east", "bias_u", "bias_r")
-MEASUREMENTS = ("x", "y", "psi", "u", "v", "r", "u_water", "n", "shaft_torque_ratio", "delta", "azimuth", "thrust",
+DISTURBANCES = ("current_north", "current_east", "bias_u", "bias_v", "bias_r")
+MEASUREMENTS = ("x", "y", "psi", "u", "v", "r", "u_water", "v_water", "n", "shaft_torque_ratio", "delta", "azimuth", "thrust",
                 "gear_aft", "gear_starboard")
 GEAR_MEASUREMENTS = ("gear_aft", "gear_starboard")
 ANGLES = ("psi", "azimuth")
@@ -67,15 +89,15 @@ class ObserverFunctions:
         self.nz = nx + nd
         self.state_names = pred.state_names + DISTURBANCES
         gear = pred.model.trawl is not None and "gear_x" in pred.ix
-        self.measurement_names = tuple(n for n in MEASUREMENTS if n in pred.ix or n in ("u_water", "shaft_torque_ratio")
-                                       or (gear and n in GEAR_MEASUREMENTS))
+        signals = ("u_water", "v_water", "shaft_torque_ratio")
+        self.measurement_names = tuple(n for n in MEASUREMENTS if n in pred.ix or n in signals or (gear and n in GEAR_MEASUREMENTS))
         z = ca.SX.sym("z", self.nz)
         u = ca.SX.sym("u", pred.nu)
         known = ca.SX.sym("p", pred.np)  # the prediction's parameters; current and biases are replaced by z's
         x = z[:nx]
         d = {n: z[nx + i] for i, n in enumerate(DISTURBANCES)}
         cols = [known[i] for i in range(pred.np)]
-        for name in ("current_north", "current_east", "bias_u", "bias_r"):
+        for name in DISTURBANCES:
             cols[pred.ip[name]] = d[name]
         p = ca.vertcat(*cols)
         steps = max(1, math.ceil(dt / rk4_step_s - 1e-9))
@@ -89,7 +111,7 @@ class ObserverFunctions:
             F = ca.mtimes(jz, F)
         sig = pred.signal_expressions(x, p)
         values = {n: x[pred.ix[n]] for n in pred.state_names}
-        values.update(u_water=sig["u_water_ms"], shaft_torque_ratio=sig["shaft_torque_ratio"])
+        values.update(u_water=sig["u_water_ms"], v_water=sig["v_water_ms"], shaft_torque_ratio=sig["shaft_torque_ratio"])
         if gear:  # the gear from the towing point in body axes: aft along the centreline, to starboard
             psi = x[pred.ix["psi"]]
             tx, ty = pred.model.trawl.tow_point(ca, x[pred.ix["x"]], x[pred.ix["y"]], psi)
@@ -174,6 +196,7 @@ class DisturbanceObserver:
         q[self.iz["r"]] = deg(spec.yaw_rate_degs) ** 2 * dt
         q[self.iz["current_north"]] = q[self.iz["current_east"]] = spec.current_ms**2 * dt
         q[self.iz["bias_u"]] = spec.bias_u_ms2**2 * dt
+        q[self.iz["bias_v"]] = spec.bias_v_ms2**2 * dt
         q[self.iz["bias_r"]] = deg(spec.bias_r_degs2) ** 2 * dt
         for name in ("gear_x", "gear_y"):
             if name in self.iz:
@@ -186,7 +209,8 @@ class DisturbanceObserver:
         self.Q = np.diag(q)
         r = {"x": 2.0, "y": spec.position_m, "psi": deg(spec.heading_deg), "u": spec.measured_velocity_ms,
              "v": spec.measured_velocity_ms, "r": deg(spec.measured_yaw_rate_degs), "u_water": spec.measured_velocity_ms,
-             "n": 1e-3, "shaft_torque_ratio": spec.measured_torque_ratio, "delta": 1e-4, "azimuth": 1e-3, "thrust": 100.0,
+             "v_water": spec.measured_transverse_log_ms, "n": 1e-3, "shaft_torque_ratio": spec.measured_torque_ratio,
+             "delta": 1e-4, "azimuth": 1e-3, "thrust": 100.0,
              "gear_aft": spec.measured_gear_m, "gear_starboard": spec.measured_gear_m}
         self.R = np.diag([r[n] ** 2 for n in functions.measurement_names])
         self.z: np.ndarray | None = None
@@ -197,7 +221,7 @@ class DisturbanceObserver:
 
     # ------------------------------------------------------------------ state handling
     def parameters(self, env: np.ndarray) -> np.ndarray:
-        """The prediction's parameter vector with this filter's estimate of current and biases (bias_v = 0)."""
+        """The prediction's parameter vector with this filter's estimate of the current and the three biases."""
         p = self.pred.parameters(env)
         for name in DISTURBANCES:
             p[self.pred.ip[name]] = self.z[self.iz[name]]
@@ -227,9 +251,10 @@ class DisturbanceObserver:
             if name in y:
                 z[self.iz[name]] = y[name]
         z[self.iz["n_ref"]] = y["n"]
-        # the current's prior: the log and the GNSS give it along the ship; across, a ship that has been trawling
-        # straight has no drift through the water, so its ground sway is the current's (the update corrects both)
-        c_along, c_across = y["u"] - y["u_water"], y["v"]
+        # the current's prior: c = ground velocity - water velocity, the GNSS less the two-axis log in body axes;
+        # without the transverse log, a ship that has been trawling straight has no drift through the water, so its
+        # ground sway is the current's across (the update corrects both)
+        c_along, c_across = y["u"] - y["u_water"], y["v"] - y.get("v_water", 0.0)
         c, sn = math.cos(y["psi"]), math.sin(y["psi"])
         z[self.iz["current_north"]] = c_along * c - c_across * sn
         z[self.iz["current_east"]] = c_along * sn + c_across * c
@@ -254,6 +279,7 @@ class DisturbanceObserver:
         p0 = np.zeros(self.f.nz)
         p0[self.iz["current_north"]] = p0[self.iz["current_east"]] = spec.initial_current_ms**2
         p0[self.iz["bias_u"]] = spec.initial_bias_u_ms2**2
+        p0[self.iz["bias_v"]] = spec.initial_bias_v_ms2**2
         p0[self.iz["bias_r"]] = math.radians(spec.initial_bias_r_degs2) ** 2
         for name, var in self.R_diag_by_name().items():
             if name in self.iz:

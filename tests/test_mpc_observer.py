@@ -1,24 +1,30 @@
-"""The MPC's disturbance observer (mpc.observer) converges to a constant current and to an unmodelled wind load.
+"""The MPC's disturbance observer (mpc.observer) converges to a constant current, unmodelled loads and a heavier gear.
 
 The plant is ship.simulator (towed gear with mass, exact actuator paths), steered by a plain heading-hold
 rudder law at 88 rpm with the thruster off; the observer gets what the environment's observation and the
-instruments give (position across and along, heading, GNSS velocity, log, rate of turn, rpm, torque meter,
-actuator feedback, the anemometer's apparent wind), computed here from the plant state with the same
-functions the environment uses (envs.signals, ship.wind.relative_wind). It never sees the current, nor (case
-2) the wind.
+instruments give (position across and along, heading, GNSS velocity, the two-axis log, rate of turn, rpm, torque
+meter, actuator feedback, trawl positioning, the anemometer's apparent wind), computed here from the plant state with
+the same functions the environment uses (envs.signals, ship.wind.relative_wind). It never sees the current, nor
+(case 2) the wind.
 
-Both runs start out of balance (0.3 m/s of sway through the water), so the observer's prior is off by that much.
+The runs start out of balance (0.3 m/s of sway through the water) and the first measurement lacks the transverse log,
+so the observer's prior is off by that much (``_run``).
 
 1. Current 0.75 m/s from 120 deg and a steady BF 7 wind (17.1 m/s) and sea (Hs 4.2 m) from 60 deg, the wind read
    by the anemometer: the estimated current is within 0.05 m/s of the true one (both components) from 30 s on
-   (measured: from 13 s on, within 0.02 m/s from 29 s; the log and the GNSS give the along-ship component at
-   once, the sway dynamics the rest) and within 0.01 m/s at 300 s (measured 2e-4), and the surge bias stays
-   below 1e-3 m/s^2 (7 kN: what the taut trawl and the smoothing leave; measured 3.6e-4).
+   (the two-axis log and the GNSS give both components from the second sample on; before the transverse log
+   the sway dynamics had to find the cross component) and within 0.01 m/s at 300 s, and the surge bias stays
+   below 1e-3 m/s^2 (7 kN: what the taut trawl and the smoothing leave) from 60 s on.
 2. Current 0.5 m/s and BF 7 wind, both from ahead, no waves, the anemometer dead (the observer predicts no wind):
    the whole wind drag is a bias the observer must find. From 60 s on, bias_u is within 10 % of the wind's surge
    load over the surge mass, X_wind / (m + m_x), computed from the plant's own force breakdown at the true
-   states (DNV-ST-0111: X = -0.7 q A_F cos(a), 52 kN here; measured: within 15 % from 14 s, 5 % from 20 s,
-   3 % from 23 s on), and the current within 0.05 m/s (measured 1e-4).
+   states (DNV-ST-0111: X = -0.7 q A_F cos(a), 52 kN here), and the current within 0.05 m/s.
+2a. (issue 18 item 3) The current measured by the two-axis log, c = ground - water velocity (computed in the test from
+   the plant's states), from the beam and from the quarter with the sea 30 deg off the wind; the old measurements
+   (no transverse log) do worse. The gear's pull is seen by the prediction only as a combination of the three bias
+   columns (the reason there is no drag state); a heavier gear (the generalisation suite's 48 t) is learnt as bias_u
+   within a minute, against its extra drag computed from the plant's force breakdown. Case 7 below adds a known side
+   force (bias_v) on the compiled model, recovered without corrupting the current.
 
 Value tests of the tuning (issue 21: a planted change of the observer's noise levels went unnoticed). Every number
 below comes from ``TUNING``, the tuning the README's benchmark was measured with, restated here with its units, and
@@ -90,17 +96,29 @@ def _measure(plant, state: np.ndarray, env: np.ndarray) -> tuple[dict, tuple]:
     sig = instrument_signals(numpy_ops, plant, s, e)
     y = {name: float(state[0, IDX[name]]) for name in ("x", "y", "psi", "u", "v", "r", "n", "delta", "azimuth", "thrust")}
     y["u_water"] = float(np.ravel(sig["u_water"])[0])
+    y["v_water"] = float(np.ravel(sig["v_water"])[0])
+    # trawl positioning: the gear from the towing point in body axes (aft, starboard), as envs.observations gives it
+    psi = float(state[0, IDX["psi"]])
+    tx, ty = plant.trawl.tow_point(np, state[0, IDX["x"]], state[0, IDX["y"]], psi)
+    dn, de = float(state[0, IDX["gear_x"]] - tx), float(state[0, IDX["gear_y"]] - ty)
+    y["gear_aft"] = -(dn * math.cos(psi) + de * math.sin(psi))
+    y["gear_starboard"] = -dn * math.sin(psi) + de * math.cos(psi)
     y["shaft_torque_ratio"] = float(np.ravel(sig["shaft_torque_ratio"])[0])
     speed, angle = relative_wind(numpy_ops, e["wind_speed"], e["wind_from"], s["psi"], s["u"], s["v"])
     return y, (float(speed[0]), float(angle[0]))
 
 
-def _run(setup, env: np.ndarray, seconds: int, anemometer: bool = True):
+def _run(setup, env: np.ndarray, seconds: int, anemometer: bool = True, plant=None, transverse_log: bool = True):
     """Trawl for ``seconds`` under a heading-hold rudder; returns the observer and its estimate history.
 
     The run starts out of balance: 0.3 m/s of sway and 0.2 deg/s of yaw through the water on top of the current's
-    drift, so the observer's prior (a ship trawling straight: no drift through the water) is 0.3 m/s off."""
-    plant, sim, build, config = setup
+    drift. The first measurement has no transverse log (a dict without ``v_water``), so the observer's prior is the
+    rule without it (a ship trawling straight: no drift through the water), 0.3 m/s off across the ship; the log
+    reads from the second sample on (never with ``transverse_log`` False). ``plant``: a vessel variant simulated
+    instead of the setup's (the observer keeps the setup's prediction, as the MPC does in the generalisation suite)."""
+    _, _, build, config = setup
+    plant, sim = (setup[0], setup[1]) if plant is None else (plant, Simulator(plant))
+    pull = build.pred.model.default_pull  # the MPC's known pull: its prediction vessel's, whatever the plant tows
     obs = DisturbanceObserver(build.observer_functions, config.observer, DT)
     pred = build.pred
     state = plant.initial_state(1.5433, 88 / 60, 0.0, 1, env)
@@ -109,20 +127,22 @@ def _run(setup, env: np.ndarray, seconds: int, anemometer: bool = True):
     history, states = [], []
     for k in range(seconds):
         y, wind = _measure(plant, state, env)
+        if k == 0 or not transverse_log:
+            del y["v_water"]
         if not anemometer:
             wind = (0.0, 0.0)
         obs.wind.update(wind[0], wind[1], y["psi"], y["u"], y["v"])
         if k == 0:
-            obs.reset(y, plant.default_pull)
+            obs.reset(y, pull)
         else:
             obs.predict(inputs, p_prev)
-            obs.update(y, obs.parameters(obs.known_environment(plant.default_pull)))
+            obs.update(y, obs.parameters(obs.known_environment(pull)))
         history.append(dict(obs.disturbances()))
         states.append(state[0].copy())
         delta = float(np.clip(-2.0 * y["psi"] - 30.0 * y["r"], -0.6, 0.6))
         commands = np.array([[delta, 88 / 60, 0.0, 0.0]])
         inputs = pred.inputs_for_commands(state[0], dict(zip(COMMANDS, commands[0])), DT)
-        p_prev = obs.parameters(obs.known_environment(plant.default_pull))
+        p_prev = obs.parameters(obs.known_environment(pull))
         state = sim.control_step(state, commands, env)
     return obs, history, np.array(states)
 
@@ -163,6 +183,117 @@ def test_the_observer_finds_an_unmodelled_wind_load(setup):
     assert np.abs(np.array([h["current_north"] for h in history])[60:] - cn).max() < 0.05
 
 
+def _steady_current_sigma(t: dict, dt: float = DT) -> float:
+    """The filter's own steady posterior sigma (m/s) of a current component read directly by the two-axis log: the
+    scalar Riccati root of a random walk (q = current_ms^2 dt) measured with r = measured_transverse_log_ms^2."""
+    q, r = t["current_ms"] ** 2 * dt, t["measured_transverse_log_ms"] ** 2
+    prior = (q + math.sqrt(q * q + 4 * q * r)) / 2
+    return math.sqrt(prior * r / (prior + r))
+
+
+@pytest.mark.parametrize("current_from, wind_from, waves_from", [(90.0, 90.0, 60.0), (135.0, 135.0, 105.0)],
+                         ids=["beam", "quarter"])
+def test_the_transverse_log_measures_a_current_from_the_beam_and_the_quarter(setup, current_from, wind_from, waves_from):
+    """The true plant (towed gear, exact actuators), a 0.75 m/s current from the starboard beam / quarter, BF 7 wind
+    from the same side and the sea 30 deg off the wind (as the default suite's quarter case: the prediction puts the
+    sea on the wind, so the biases must take a lateral wave-drift error the current must not). The truth is computed
+    here from the plant's states: c = ground velocity - water velocity, the GNSS velocity less the two-axis log (the
+    plant's own force code, envs.signals), both rotated to earth; with the relative-velocity treatment it is the
+    scenario's current. The prior is 0.3 m/s off across (``_run``). Tolerances: from the first update within 0.05 m/s
+    (the log reads c at once: with the 0.5 m/s prior sigma the first gain is 0.25 / (0.25 + 4e-4), about 1), and from
+    10 s on within half the filter's steady sigma for a directly measured current (``_steady_current_sigma``, 0.0125
+    m/s: the run has no noise, so what is left is model mismatch); 0.006 m/s is 0.2 deg of crab at 3 kn. Without the
+    transverse log (the old measurements) the same run's error after 10 s exceeds that sigma: the log is what does it."""
+    plant = setup[0]
+    env = _environment(plant, 0.75, current_from, wind_from)
+    env[0, ENV_IDX["wave_from"]] = math.radians(waves_from)
+    seconds = 60
+    _, history, states = _run(setup, env, seconds)
+    s = {n: states[:, i] for i, n in enumerate(STATE)}
+    sig = instrument_signals(numpy_ops, plant, s, {n: np.full(seconds, env[0, i]) for i, n in enumerate(ENVIRONMENT)})
+    du, dv, psi = s["u"] - np.ravel(sig["u_water"]), s["v"] - np.ravel(sig["v_water"]), s["psi"]
+    c_north, c_east = du * np.cos(psi) - dv * np.sin(psi), du * np.sin(psi) + dv * np.cos(psi)
+    assert np.allclose(c_north, env[0, ENV_IDX["current_north"]], atol=1e-9)
+    assert np.allclose(c_east, env[0, ENV_IDX["current_east"]], atol=1e-9)
+    error = np.hypot(np.array([h["current_north"] for h in history]) - c_north,
+                     np.array([h["current_east"] for h in history]) - c_east)
+    sigma = _steady_current_sigma(TUNING)
+    assert sigma == pytest.approx(0.0125, abs=1e-4)
+    assert error[0] > 0.25  # the prior: 0.3 m/s off across
+    assert error[1:].max() < 0.05 and error[10:].max() < 0.5 * sigma, f"current error {error[10:].max():.4f} m/s"
+    _, old, _ = _run(setup, env, seconds, transverse_log=False)
+    old_error = np.hypot(np.array([h["current_north"] for h in old]) - c_north, np.array([h["current_east"] for h in old]) - c_east)
+    assert old_error[10:].max() > sigma
+
+
+def test_the_prediction_sees_the_gear_drag_only_as_a_combination_of_the_three_biases(setup):
+    """Why the observer has no gear-drag state (mpc/observer.py): the pull enters the prediction only as the taut warp's
+    tension T = pull (v_a / V_ref)^2 along the warp at the towing point, so d(x')/d(pull) is nonzero in u', v', r'
+    only, where the biases act one each: d u'/d pull = -e_x (v_a / V_ref)^2 / (m + m_x), d v'/d pull = -e_y
+    (v_a / V_ref)^2 / (m + m_y), d r'/d pull = x_tow d v'/d pull (m + m_y) / (I_z + J_z) (the trawler's mass matrix is
+    diagonal: x_g = 0), e the unit vector from the towing point to the gear in body axes. With the gear dead astern of
+    a ship at 3 kn through the water (v_a = V_ref) that is -1 / (m + m_x) in surge alone; with the warp 20 deg to port
+    of dead astern, v_a = V_ref cos 20 deg and e = (-cos 20, -sin 20). Being the combination c(x) of the bias columns
+    at every state, the pull is not observable apart from them while c is constant (a steady tow)."""
+    import casadi as ca
+
+    plant, _, build, _ = setup
+    pred, mass = build.pred, plant.mass
+    x, u, p = pred.symbols()
+    jac = ca.Function("pull_sensitivity", [x, u, p], [ca.jacobian(pred.continuous(x, u, p), p)])
+    env = plant.environment(1)
+    state = plant.initial_state(V_TRAWL, 88 / 60, 0.0, 1, env)
+    x0 = pred.from_plant(state[0])
+    ix = pred.ix
+    tx, ty = plant.trawl.tow_point(np, x0[ix["x"]], x0[ix["y"]], x0[ix["psi"]])
+    distance = math.hypot(x0[ix["gear_x"]] - tx, x0[ix["gear_y"]] - ty)
+    x_tow = plant.trawl.x_tow
+    for angle_deg in (0.0, 20.0):
+        a = math.radians(angle_deg)  # psi = 0: body axes are north, east; the gear to port of dead astern
+        x0[ix["gear_x"]], x0[ix["gear_y"]] = tx - distance * math.cos(a), ty - distance * math.sin(a)
+        J = np.array(jac(x0, np.zeros(pred.nu), pred.parameters(env[0])))
+        d_pull = J[:, pred.ip["pull"]]
+        for name in ("bias_u", "bias_v", "bias_r"):  # each bias acts on its own acceleration, with unit weight
+            column = np.zeros(pred.nx)
+            column[ix[{"bias_u": "u", "bias_v": "v", "bias_r": "r"}[name]]] = 1.0
+            assert np.array_equal(J[:, pred.ip[name]], column)
+        speed2 = math.cos(a) ** 2 * (1.5433 / plant.trawl.reference_speed) ** 2
+        expected = np.zeros(pred.nx)
+        expected[ix["u"]] = -math.cos(a) * speed2 / (mass.mass + mass.m_x)
+        expected[ix["v"]] = -math.sin(a) * speed2 / (mass.mass + mass.m_y)
+        expected[ix["r"]] = x_tow * (-math.sin(a) * speed2) / (mass.i_zg + mass.j_z)
+        assert np.allclose(d_pull, expected, rtol=1e-6, atol=1e-15), angle_deg
+
+
+def test_a_heavier_gear_is_learnt_as_a_surge_bias_within_a_minute(setup):
+    """The generalisation suite's heavy gear (configs/vessels/trawler_heavy_gear.yaml: 48 t at 3 kn, 10 t more mass) as
+    the plant, the observer on the default trawler knowing 40 t (as the MPC in that suite), calm air and sea and a
+    0.5 m/s current from the starboard beam, the gear measured by the trawl positioning. The extra drag, computed here
+    from the plant's own force breakdown at its true states (the warp's surge force on the ship X_trawl, of which the
+    prediction's taut warp at the same speed carries the fraction 40 / 48 in a steady tow, where tension = drag), is
+    (1 - 40 / 48) X_trawl / (m + m_x), about 78 kN or 0.011 m/s^2 at 3 kn. bias_u is within 15 % of it from 30 s on
+    and within 1e-3 m/s^2 from 60 s on (7 kN: what the taut warp and the smoothing leave in bias_u with the 40 t
+    gear, test_the_observer_converges_to_a_constant_current); the gear is dead astern in the straight tow, so bias_v
+    stays below 1e-3 m/s^2 (12 kN) and the current within 0.01 m/s."""
+    heavy = load_model("trawler_heavy_gear")
+    plant = setup[0]
+    assert heavy.default_pull == pytest.approx(1.2 * plant.default_pull, rel=1e-9)
+    env = _environment(heavy, 0.5, 90.0, 90.0, waves=False)
+    env[0, ENV_IDX["wind_speed"]] = 0.0
+    seconds = 90
+    _, history, states = _run(setup, env, seconds, plant=heavy)
+    f = heavy.forces(numpy_ops, {n: states[:, i] for i, n in enumerate(STATE)},
+                     {n: np.full(seconds, env[0, i]) for i, n in enumerate(ENVIRONMENT)})
+    expected = (1.0 - plant.default_pull / heavy.default_pull) * np.asarray(f["trawl"][0]) / (plant.mass.mass + plant.mass.m_x)
+    assert np.all(expected[30:] < -8e-3)  # about 0.011 m/s^2 of extra drag (the ship slows a little under it)
+    bias_u = np.array([h["bias_u"] for h in history])
+    assert np.abs(bias_u[30:] / expected[30:] - 1.0).max() < 0.15
+    assert np.abs(bias_u[60:] - expected[60:]).max() < 1e-3
+    assert np.abs(np.array([h["bias_v"] for h in history])[30:]).max() < 1e-3
+    for name in ("current_north", "current_east"):
+        assert np.abs(np.array([h[name] for h in history])[30:] - env[0, ENV_IDX[name]]).max() < 0.01
+
+
 # ------------------------------------------------------------------------------------------ the tuning's values
 # The observer tuning of the benchmarked MPC (README tables; mpc/config.py ObserverSpec at commit c80f37b), with the
 # units of its keys. A retune must change this table and rerun the benchmark.
@@ -173,11 +304,14 @@ TUNING = {
     "yaw_rate_degs": 0.01,           # process noise on r, deg/s per sqrt(s)
     "current_ms": 0.01,              # current random walk, m/s per sqrt(s)
     "bias_u_ms2": 2e-4,              # surge bias random walk, m/s^2 per sqrt(s)
+    "bias_v_ms2": 2e-4,              # sway bias random walk, m/s^2 per sqrt(s) (issue 18: the transverse log)
     "bias_r_degs2": 2e-4,            # yaw bias random walk, deg/s^2 per sqrt(s)
     "initial_current_ms": 0.5,       # prior sigma of the current, m/s
     "initial_bias_u_ms2": 5e-3,      # prior sigma of the surge bias, m/s^2
+    "initial_bias_v_ms2": 5e-3,      # prior sigma of the sway bias, m/s^2
     "initial_bias_r_degs2": 5e-3,    # prior sigma of the yaw bias, deg/s^2
     "measured_velocity_ms": 0.02,    # GNSS velocity and log sigma, m/s
+    "measured_transverse_log_ms": 0.02,  # the two-axis log's sway sigma, m/s
     "measured_yaw_rate_degs": 0.01,  # rate-of-turn sigma, deg/s
     "measured_torque_ratio": 0.01,   # torque meter sigma, Q / Q_rated
     "wind_filter_s": 60.0,           # wind low-pass time constant, s
@@ -198,7 +332,8 @@ def _expected_q(names, dt: float, t: dict) -> dict:
     rad = math.pi / 180.0
     return {"u": t["velocity_ms"] ** 2 * dt, "v": t["velocity_ms"] ** 2 * dt, "r": (t["yaw_rate_degs"] * rad) ** 2 * dt,
             "current_north": t["current_ms"] ** 2 * dt, "current_east": t["current_ms"] ** 2 * dt,
-            "bias_u": t["bias_u_ms2"] ** 2 * dt, "bias_r": (t["bias_r_degs2"] * rad) ** 2 * dt,
+            "bias_u": t["bias_u_ms2"] ** 2 * dt, "bias_v": t["bias_v_ms2"] ** 2 * dt,
+            "bias_r": (t["bias_r_degs2"] * rad) ** 2 * dt,
             "gear_x": t["gear_ms"] ** 2 * dt, "gear_y": t["gear_ms"] ** 2 * dt}
 
 
@@ -207,6 +342,7 @@ def _expected_r(t: dict) -> dict:
     rad = math.pi / 180.0
     r = {"y": t["position_m"] ** 2, "psi": (t["heading_deg"] * rad) ** 2, "u": t["measured_velocity_ms"] ** 2,
          "v": t["measured_velocity_ms"] ** 2, "u_water": t["measured_velocity_ms"] ** 2,
+         "v_water": t["measured_transverse_log_ms"] ** 2,
          "r": (t["measured_yaw_rate_degs"] * rad) ** 2, "shaft_torque_ratio": t["measured_torque_ratio"] ** 2,
          "gear_aft": t["measured_gear_m"] ** 2, "gear_starboard": t["measured_gear_m"] ** 2}
     r.update({n: s**2 for n, s in FIXED_SIGMA.items()})
@@ -217,7 +353,8 @@ def _expected_p0(t: dict) -> dict:
     """Prior variances of the disturbances: sigma^2, deg -> rad."""
     rad = math.pi / 180.0
     return {"current_north": t["initial_current_ms"] ** 2, "current_east": t["initial_current_ms"] ** 2,
-            "bias_u": t["initial_bias_u_ms2"] ** 2, "bias_r": (t["initial_bias_r_degs2"] * rad) ** 2}
+            "bias_u": t["initial_bias_u_ms2"] ** 2, "bias_v": t["initial_bias_v_ms2"] ** 2,
+            "bias_r": (t["initial_bias_r_degs2"] * rad) ** 2}
 
 
 V_TRAWL = 1.5433  # 3 kn, m/s
@@ -422,11 +559,14 @@ def test_the_wind_filter_is_a_first_order_low_pass_of_its_time_constant(setup):
 
 
 # ------------------------------------------------------------------------------------------ on the compiled model
-def test_the_compiled_observer_recovers_a_beam_current_and_force_biases_as_its_tuning_predicts(setup):
+@pytest.mark.parametrize("side_bias", [0.0, 2e-3])
+def test_the_compiled_observer_recovers_a_beam_current_and_force_biases_as_its_tuning_predicts(setup, side_bias):
     """Truth: the observer's own compiled model (no model error, no noise, zero actuator rates, no wind), 0.5 m/s
     current from the starboard beam (track frame: current_east = -0.5 m/s), bias_u = 3e-3 m/s^2, bias_r = 2e-3
-    deg/s^2. The first measurement shows 0.3 m/s of ground drift to port, so the prior puts the current at 0.3 m/s
-    (0.2 m/s off) and the biases at 0.
+    deg/s^2 and bias_v = ``side_bias`` (2e-3 m/s^2: a constant side force of 24 kN on the 12,000 t sway mass m + m_y,
+    added in a prediction with the true parameters). The first measurement (no transverse log) shows 0.3 m/s of ground
+    drift to port, so the prior puts the current at 0.3 m/s (0.2 m/s off) and the biases at 0; the two-axis log reads
+    from the first update on.
 
     The reference: a linear Kalman filter along the true trajectory with Q and R from TUNING (``_expected_q``,
     ``_expected_r``) and the prior from TUNING (disturbances) and the observer's reset rule for the rest, the model's
@@ -437,7 +577,15 @@ def test_the_compiled_observer_recovers_a_beam_current_and_force_biases_as_its_t
     more than that. The errors stay within 3 sigma; the surge bias error follows the reference's linear error
     recursion within 25 % (+ 3e-5 m/s^2); by 120 s, where the reference predicts a cross-current error below 1.6 % of
     the current (0.008 m/s) and a surge-bias error below 2 % of the bias, the estimate is within 4 % (0.02 m/s) and 5 %
-    (the EKF's cross current lags the linear prediction: its first update sees the 0.2 m/s prior error nonlinearly)."""
+    (the EKF's cross current lags the linear prediction: its first update sees the 0.2 m/s prior error nonlinearly).
+    The sway bias is the surge bias's structure (a random walk behind a measured velocity, the same noise values): its
+    sigma within 1 %, its error the reference's within 25 % (+ 1e-4 m/s^2, 1.2 kN: the sway balance also sees the
+    cross current's 0.2 m/s prior error, which the EKF's first update linearises at the wrong current) and, with the
+    side force, within 5 % of
+    it by 120 s (the reference: below 2 %). The side force must not corrupt the current: with the two-axis log the
+    current is read directly (c = ground - water velocity), so from 5 s on both components stay within 0.01 m/s
+    (0.4 deg of crab at 3 kn) whichever the side force; the old ambiguity would have put 24 kN into a cross current
+    of the order of Y / (1/2 rho L d U |Y'_v|) = 0.12 m/s (the linear hull's sway damping)."""
     from mpc.observer import DISTURBANCES
 
     plant, _, build, config = setup
@@ -447,6 +595,7 @@ def test_the_compiled_observer_recovers_a_beam_current_and_force_biases_as_its_t
     iz = obs.iz
     truth = obs.z.copy()
     truth[iz["current_east"]], truth[iz["bias_u"]], truth[iz["bias_r"]] = -0.5, 3e-3, math.radians(2e-3)
+    truth[iz["bias_v"]] = side_bias
     p = obs.parameters(obs.known_environment(pull))
     inputs = np.zeros(f.pred.nu)
     # the reference's Q, R and prior
@@ -487,7 +636,7 @@ def test_the_compiled_observer_recovers_a_beam_current_and_force_biases_as_its_t
         err_ref.append(e[ix]), err_obs.append(obs.z[ix] - truth[ix])
     sig_ref, sig_obs, err_ref, err_obs = map(np.array, (sig_ref, sig_obs, err_ref, err_obs))
     relative = np.abs(sig_obs / sig_ref - 1.0)
-    tolerance = {"current_north": 0.01, "current_east": 0.05, "bias_u": 0.01, "bias_r": 0.03}
+    tolerance = {"current_north": 0.01, "current_east": 0.05, "bias_u": 0.01, "bias_v": 0.01, "bias_r": 0.03}
     for j, name in enumerate(DISTURBANCES):
         first = 5 if name == "current_east" else 0
         assert relative[first:, j].max() < tolerance[name], f"{name}: sigma off the Riccati reference by {relative[first:, j].max():.3f}"
@@ -497,3 +646,9 @@ def test_the_compiled_observer_recovers_a_beam_current_and_force_biases_as_its_t
     ce = DISTURBANCES.index("current_east")
     assert abs(err_ref[-1, ce]) < 0.008 and abs(err_ref[-1, bu]) < 0.02 * 3e-3  # the reference's prediction
     assert abs(err_obs[-1, ce]) < 0.02 and abs(err_obs[-1, bu]) < 0.05 * 3e-3
+    bv = DISTURBANCES.index("bias_v")
+    assert np.all(np.abs(err_obs[10:, bv] - err_ref[10:, bv]) <= 0.25 * np.abs(err_ref[10:, bv]) + 1e-4)
+    if side_bias:
+        assert abs(err_ref[-1, bv]) < 0.02 * side_bias and abs(err_obs[-1, bv]) < 0.05 * side_bias
+    currents = [DISTURBANCES.index("current_north"), ce]
+    assert np.abs(err_obs[5:, currents]).max() <= 0.01, "the side force leaked into the current estimate"
