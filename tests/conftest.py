@@ -186,3 +186,52 @@ def pytest_collection_modifyitems(config, items):
              and not hasattr(modules[s.split("::", 1)[0]], s.split("::", 1)[1])]
     if stale:
         raise pytest.UsageError(f"tests/conftest.py SLOW_TESTS names tests that do not exist: {stale}")
+    _longest_first(config, items)
+
+
+# Seconds each of the costliest files took in one worker of ``-n 2 --dist worksteal`` (a profile at load 4-6,
+# 2026-12-21; only their order matters). Under worksteal xdist hands worker k the k-th contiguous slice of the
+# collection and an idle worker steals from the *end* of another's queue; so a long file collected late ends the run
+# with one worker busy and the other idle (the closed-loop MPC's 2 min file last: 2 min of one core). Below, these
+# files open the workers' slices, heaviest first, dealt to the slice with the least so far; the other files follow in
+# collection order. Files stay whole (their module fixtures are built once). A file not listed is only later.
+FILE_COST_S = {
+    "tests/test_mpc_closed_loop.py": 307, "tests/test_ray_backend.py": 214, "tests/test_weather.py": 113,
+    "tests/test_envs.py": 95, "tests/test_env_defects.py": 88, "tests/test_train_cli.py": 82,
+    "tests/test_env_task.py": 74, "tests/test_trawl.py": 74, "tests/test_solve_time_bench.py": 67,
+    "tests/test_propulsors.py": 66, "tests/test_reproducibility.py": 58, "tests/test_train_lifecycle.py": 49,
+    "tests/test_cli.py": 41, "tests/test_trawler.py": 40, "tests/test_env_render.py": 39,
+    "tests/test_single_ship.py": 38, "tests/test_generalisation_suite.py": 37, "tests/test_docs.py": 37,
+    "tests/test_mpc.py": 35, "tests/test_benchmark.py": 33,
+}
+
+
+def _longest_first(config, items) -> None:
+    """Under ``-n N --dist worksteal`` (N > 1), reorder ``items`` in place so that each worker's initial slice
+    starts with the costliest files (FILE_COST_S). Every worker computes the same order (xdist requires it)."""
+    workers = getattr(config, "workerinput", {}).get("workercount", 0)
+    if workers < 2 or config.getoption("dist", "no") != "worksteal":
+        return
+    files: dict[str, list] = {}
+    for item in items:
+        files.setdefault(item.nodeid.split("::", 1)[0], []).append(item)
+    heavy = sorted((f for f in files if f in FILE_COST_S), key=lambda f: -FILE_COST_S[f])
+    slices: list[list] = [[] for _ in range(workers)]
+    load = [0.0] * workers
+    for f in heavy:
+        k = min(range(workers), key=lambda i: (load[i], i))
+        slices[k].extend(files[f])
+        load[k] += FILE_COST_S[f]
+    rest = [item for f, group in files.items() if f not in FILE_COST_S for item in group]
+    # xdist's initial split: worker i gets len(pending) // (workers - i) of the pending items, in order
+    left, ordered = len(items), []
+    for i, part in enumerate(slices):
+        size = left // (workers - i)
+        take = max(0, size - len(part))
+        if i == workers - 1:
+            take = len(rest)
+        ordered.extend(part + rest[:take])
+        rest = rest[take:]
+        left -= len(part) + take
+    assert len(ordered) == len(items)
+    items[:] = ordered

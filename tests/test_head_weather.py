@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
 import sys
 
 import pytest
@@ -41,11 +40,19 @@ def test_bf9_head_weather_cannot_be_held_within_the_rating():
     assert row["overloaded"] and not row["holdable"]
 
 
-def test_cli_json_and_bad_input():
-    out = subprocess.run([sys.executable, "-m", "ship.studies.head_weather", "--json", "--scenarios", "bf6", "bf7"],
-                         capture_output=True, text=True, check=True)
-    rows = json.loads(out.stdout)["cases"]
+@pytest.mark.filterwarnings("ignore:'ship.studies.head_weather' found in sys.modules:RuntimeWarning")
+def test_cli_json_and_bad_input(capsys, monkeypatch):
+    """The command's main in this process (a fresh interpreter per call cost 5-10 s of imports and the trace of the
+    model), and ``python -m ship.studies.head_weather`` as __main__ (runpy) for its exit code."""
+    import runpy
+
+    from ship.studies.head_weather import main
+
+    assert main(["--json", "--scenarios", "bf6", "bf7"]) == 0
+    rows = json.loads(capsys.readouterr().out)["cases"]
     assert [r["scenario"] for r in rows] == ["bf6", "bf7"]
     assert rows[0]["with_current"]["torque_ratio"] < rows[1]["with_current"]["torque_ratio"]  # more weather, more torque
-    bad = subprocess.run([sys.executable, "-m", "ship.studies.head_weather", "--scenarios", "bf99"], capture_output=True, text=True)
-    assert bad.returncode == 2 and "bf99" in bad.stderr
+    monkeypatch.setattr(sys, "argv", ["head_weather", "--scenarios", "bf99"])
+    with pytest.raises(SystemExit) as exc:
+        runpy.run_module("ship.studies.head_weather", run_name="__main__", alter_sys=True)
+    assert exc.value.code == 2 and "bf99" in capsys.readouterr().err

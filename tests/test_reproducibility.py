@@ -127,6 +127,23 @@ def _in_subprocess(env_updates: dict) -> dict:
 
 
 
+def _native() -> dict:
+    """_in_subprocess({}) computed in this process when none of the caps is set here (numpy read its dispatch
+    settings at import from this environment, as a fresh interpreter with the caps removed would): one interpreter
+    start (5-10 s) less. With a cap set in this environment, a fresh interpreter without them."""
+    import hashlib
+    import os
+
+    import numpy as np
+
+    from agents.numerics import state
+
+    if any(name in os.environ for name in PORTABLE_SIMD):
+        return _in_subprocess({})
+    x = np.random.default_rng(0).uniform(-10, 10, 4096)
+    return {"exp": hashlib.sha1(np.exp(x).tobytes()).hexdigest(), "state": state()}
+
+
 def test_evaluate_py_sets_exactly_the_portable_simd_caps_before_importing_anything_numeric():
     """evaluate.py's literal caps are agents.numerics.PORTABLE_SIMD, and they are set before its first import of the
     project (numpy and torch read them when imported)."""
@@ -151,7 +168,7 @@ def test_the_caps_switch_numpy_to_its_avx2_kernels_whose_last_bits_differ():
     """Why the caps exist: on an AVX-512 machine numpy's exp runs another kernel than on an AVX2 one, and the two
     differ in the last bits of some results (so closed-loop episodes diverge); under the caps numpy reports its AVX-512
     dispatch off and computes what an AVX2 machine computes."""
-    native, capped = _in_subprocess({}), _in_subprocess(PORTABLE_SIMD)
+    native, capped = _native(), _in_subprocess(PORTABLE_SIMD)
     assert capped["state"]["portable"] and not capped["state"]["numpy_avx512_dispatch"]
     assert not native["state"]["portable"] and native["state"]["numpy_avx512_dispatch"]
     assert native["exp"] != capped["exp"]

@@ -3,15 +3,11 @@ agents interface, so it stands in ``agents``): its command line and the keys of 
 from __future__ import annotations
 
 import json
-import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
 from agents import mpc_bench
-
-ROOT = Path(__file__).resolve().parent.parent
 
 # The JSON keys the bench printed as mpc.bench (git show bd6cfb4:mpc/bench.py, the dict ``run`` returns): a move keeps them.
 KEYS = {"solve_ms_median", "solve_ms_p99", "solve_ms_max", "cpu_ms_median", "cpu_ms_p99", "failures", "qp_failures",
@@ -28,11 +24,23 @@ def test_the_bench_refuses_too_few_episodes_or_steps(argv, capsys):
     assert "python -m agents.mpc_bench" in err and "--episodes must be >= 1 and --steps >= 2" in err
 
 
-def test_the_bench_command_prints_its_figures_as_one_json_object():
-    """One episode of three control intervals: every interval is one sample (the first the cold start)."""
-    result = subprocess.run([sys.executable, "-m", "agents.mpc_bench", "--json", "--episodes", "1", "--steps", "3"],
-                            capture_output=True, text=True, cwd=ROOT, timeout=900)
-    assert result.returncode == 0, result.stderr
-    figures = json.loads(result.stdout)
+def test_the_bench_command_prints_its_figures_as_one_json_object(capsys):
+    """One episode of three control intervals: every interval is one sample (the first the cold start). The command's
+    main in this process (``python -m agents.mpc_bench`` is ``sys.exit(main())``, run as __main__ below): a fresh
+    interpreter cost 10-40 s more (the imports, the MPC's build that this process may already hold) for the same code."""
+    assert mpc_bench.main(["--json", "--episodes", "1", "--steps", "3"]) == 0
+    figures = json.loads(capsys.readouterr().out)
     assert set(figures) == KEYS
     assert figures["samples"] == 3 and figures["config"] == "mpc" and figures["control_interval_s"] == 1.0
+
+
+@pytest.mark.filterwarnings("ignore:'agents.mpc_bench' found in sys.modules:RuntimeWarning")
+def test_the_module_runs_main_as_a_command(monkeypatch, capsys):
+    """``python -m agents.mpc_bench`` (runpy, as __main__) exits with main's code and message."""
+    import runpy
+
+    monkeypatch.setattr(sys, "argv", ["mpc_bench", "--episodes", "0"])
+    with pytest.raises(SystemExit) as exc:
+        runpy.run_module("agents.mpc_bench", run_name="__main__", alter_sys=True)
+    assert exc.value.code == 2
+    assert "--episodes must be >= 1" in capsys.readouterr().err

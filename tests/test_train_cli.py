@@ -75,14 +75,27 @@ TINY = {"algorithm": "ppo", "n_envs": 4, "timesteps": 1024, "seed": 3,
 
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory) -> Path:
+    """train.py's main on the tiny config, in this process (train.py is ``sys.exit(main())``; its own process is
+    tested below): a fresh interpreter cost 15-60 s more (torch,
+    torch._dynamo at the first optimizer, the env kernel's trace) and ran the same code."""
     folder = tmp_path_factory.mktemp("run")
     config = folder / "tiny.yaml"
     config.write_text(yaml.safe_dump(TINY))
     out = folder / "out"
-    proc = subprocess.run([sys.executable, str(ROOT / "train.py"), "--config", str(config), "--out", str(out),
-                           "--no-progress", "--json"], cwd=ROOT, capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert main(["--config", str(config), "--out", str(out), "--no-progress", "--json"]) == 0
     return out
+
+
+def test_train_py_runs_main_and_exits_with_its_code(tmp_path, monkeypatch, capsys):
+    """The script itself, run as ``python train.py`` runs it (runpy, as __main__): it exits with main's code and
+    message (2, naming the unknown config)."""
+    import runpy
+
+    monkeypatch.setattr(sys, "argv", ["train.py", "--config", "nonexistent_config", "--out", str(tmp_path / "run")])
+    with pytest.raises(SystemExit) as exc:
+        runpy.run_path(str(ROOT / "train.py"), run_name="__main__")
+    assert exc.value.code == 2
+    assert "unknown train 'nonexistent_config'" in capsys.readouterr().err and not (tmp_path / "run").exists()
 
 
 def test_a_tiny_run_writes_a_complete_run_folder(tiny_run):
