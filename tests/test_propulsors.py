@@ -24,11 +24,12 @@ def _variant(vessel: str, **propeller):
 @pytest.fixture(scope="module")
 def twin_turn():
     model = model_from(vessel_dict("twin_screw_a"))
-    return model, *turning(model, 35.0, "starboard", sim=Simulator(model))
+    sim = Simulator(model)
+    return model, *turning(model, 35.0, "starboard", sim=sim), sim
 
 
 def test_S2_outer_shaft_more_loaded_throughout_the_steady_turn(twin_turn):
-    model, res, hist = twin_turn
+    model, res, hist, _ = twin_turn
     chg = np.unwrap(hist["psi"]) - hist["psi"][0]
     steady = chg >= math.radians(res["steady_from_deg"])
     inner, outer = hist["shaft_torque_2"][steady], hist["shaft_torque_1"][steady]  # starboard turn: starboard inner
@@ -37,8 +38,8 @@ def test_S2_outer_shaft_more_loaded_throughout_the_steady_turn(twin_turn):
 
 
 def test_twin_screw_turns_mirror(twin_turn):
-    model, stbd, _ = twin_turn
-    port, _ = turning(model, 35.0, "port", sim=Simulator(model))
+    model, stbd, _, sim = twin_turn
+    port, _ = turning(model, 35.0, "port", sim=sim)  # the fixture's simulator: the same model (its build is ~1 s)
     for key in ("tactical_diameter_L", "torque_ratio_inner", "torque_ratio_outer"):
         assert port[key] == pytest.approx(stbd[key], rel=1e-6)
 

@@ -424,7 +424,10 @@ def test_haul_turn_radius_is_one_the_gear_follows(trawler):
     spec = load_env_config("trackkeeping_haul_turn").track
     radius = spec.spacing_m / 2
     tow = math.hypot(radius, trawler.trawl.x_tow)
-    gear_radius, tension = gear_on_a_circle(trawler.trawl, radius, 1.5)
+    # one turn: the gear's approach to its steady circle decays within a few warp lengths of the towing point's path,
+    # and one turn is 12.6 of them (measured: 865.998 m and 0.74996 P after one turn, 865.993 m and 0.74995 P after
+    # 1.5); the spiral of the old preset below needs its 1.5 turns to run down
+    gear_radius, tension = gear_on_a_circle(trawler.trawl, radius, 1.0)
     assert gear_radius == pytest.approx(math.sqrt(tow**2 - 500.0**2), abs=2.0)
     assert tension == pytest.approx(PULL * (1 - (500.0 / tow) ** 2), rel=0.01)
     assert units.ms_to_knots(V_REF * math.sqrt(tension / PULL)) >= 2.5

@@ -10,6 +10,7 @@ from ship import units
 from ship.bseries import b_series
 from ship.studies.manoeuvre import turning
 from ship.selfprop import self_propulsion
+from ship.simulator import Simulator
 
 from .conftest import model_from, vessel_dict
 
@@ -109,8 +110,9 @@ def test_T2_paper_pull_form_turning(trawler_sim):
     data = vessel_dict("trawler")
     data["trawl"]["model"] = "constant_pull"
     model = model_from(data)
+    sim = Simulator(model)  # one for both turns: a simulator is stateless between runs, its build costs ~1 s
     for side in ("starboard", "port"):
-        res, _ = turning(model, 35.0, side, duration=600.0)
+        res, _ = turning(model, 35.0, side, duration=600.0, sim=sim)
         assert res["heading_change_deg"] >= 360.0
 
 
@@ -120,7 +122,9 @@ def test_T3_thruster_alone_turns_the_ship_monotone_in_thrust(trawl):
     data = vessel_dict("trawler")
     data["trawl"]["model"] = trawl
     model = model_from(data)
-    res = {T: turning(model, 0.0, "starboard", duration=240.0, thruster_deg=90.0, thrust_kN=T)[0] for T in (50.0, 100.0)}
+    sim = Simulator(model)  # one for both thrusts (as above)
+    res = {T: turning(model, 0.0, "starboard", duration=240.0, thruster_deg=90.0, thrust_kN=T, sim=sim)[0]
+           for T in (50.0, 100.0)}
     assert 0 < res[50.0]["heading_change_deg"] < res[100.0]["heading_change_deg"]
     assert res[50.0]["yaw_rate_end_deg_s"] > 0
 
