@@ -48,7 +48,7 @@ from envs.config import Number, NonNegative, Positive
 from ship.configbase import ConfigError, Frozen, parse_mapping
 
 from .base import Controller, ControllerContext
-from .gear_line import GearLine, GearLineSpec
+from .gear_path import GearGuide, GearLineSpec
 from .guidance import LOSGuidance, LOSSpec, wrap
 
 
@@ -117,10 +117,11 @@ class Autopilot(Controller):
         self.p = p
         self.rudder_limit = limit
         self.guidance = LOSGuidance(p.guidance, model.lpp, context.dt)
-        self.gear_line = GearLine(p.gear, context.dt, context.speed, p.guidance.turn_advance_m)
+        self.gear_guide = GearGuide(p.gear, context.track, context.dt, context.speed, -model.trawl.x_tow,
+                                    context.scales["waypoint_scale"]) if model.trawl is not None and model.trawl.states else None
         self.base_n = units.rpm_to_rps(p.speed.base_rpm if p.speed.base_rpm is not None else model.cfg.approach.rpm)
         task = context.env_config.task
-        self.follow_gear = task.reference == "gear"
+        self.follow_gear = task.reference == "gear" and self.gear_guide is not None
         self.speed_name = "trawl_speed" if task.speed == "trawl" else "speed_through_water"
         self.heading_int = np.zeros(0)
         self.speed_int = np.zeros(0)
@@ -131,14 +132,15 @@ class Autopilot(Controller):
         self.guidance.reset(self.n)
         self.heading_int = np.zeros(self.n)
         self.speed_int = np.zeros(self.n)
-        self.gear_line.reset(self.n)
+        if self.gear_guide is not None:
+            self.gear_guide.reset(self.n)
         self.engaging = np.ones(self.n, dtype=bool)  # the next act is the episode's first: engage bumplessly
 
     def act(self, obs: np.ndarray, info: Mapping[str, np.ndarray]) -> np.ndarray:
         ctx = self.context
         m = ctx.decode(self._check_obs(obs))
         if self.follow_gear:
-            m = dict(m, cross_track=self.gear_line.steering_error(m))
+            m = self._on_gear_path(m)
         ref = self.guidance.references(m)
         self.last_references = ref
         if self.engaging.any():
@@ -154,6 +156,18 @@ class Autopilot(Controller):
             actions[:, ctx.action_names.index("thrust_ahead")] = np.minimum(self.p.thruster.ahead_gain_per_m_s * short,
                                                                               self.p.thruster.max_fraction)
         return np.clip(actions, -1.0, 1.0).astype(np.float32)
+
+    def _on_gear_path(self, m: dict) -> dict:
+        """The observation as the guidance sees it on the gear's path (agents.gear_path): the steering error as its
+        cross-track, the heading and the ground velocity in the frame of the path's course ``preview_m`` ahead, and no
+        waypoint of its own (the path has the turns in it)."""
+        st = self.gear_guide.update(m)
+        turn = self.context.track.column["course"][self.gear_guide.legs.leg] - st.preview_course  # leg frame -> path frame
+        c, s = np.cos(turn), np.sin(turn)
+        sa, sc = m["sog_along_track"], m["sog_cross_track"]
+        return dict(m, cross_track=st.steering_error, heading_error=wrap(m["heading_error"] + turn),
+                    sog_along_track=sa * c - sc * s, sog_cross_track=sa * s + sc * c,
+                    next_turn=np.zeros(self.n), waypoint_distance=np.full(self.n, 1e9))
 
     # ------------------------------------------------------------------ the loops
     def _engage(self, m: dict, ref: dict, ships: np.ndarray) -> None:

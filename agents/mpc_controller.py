@@ -24,16 +24,15 @@ from pydantic import Field
 
 from ship.configbase import Frozen, parse_mapping
 
-from envs.config import NonNegative
 
 from .base import Controller, ControllerContext
-from .gear_line import GearLine, GearLineSpec
+from .gear_path import GearGuide, GearLineSpec, LegTracker, to_frame
+from .guidance import wrap
 
 if TYPE_CHECKING:
     from mpc.record import MpcRecord
 
 
-LEG_JUMP_M = 50.0  # m: a rise of the waypoint distance by more than this is a new leg
 PATH_KEYS = ("ship_north_m", "ship_east_m", "gear_north_m", "gear_east_m")  # MPCController.predicted_paths
 
 
@@ -48,15 +47,12 @@ def track_to_earth(x: np.ndarray, y: np.ndarray, leg: tuple[float, float, float]
 
 class MPCParams(Frozen):
     """``config``: the MPC config (configs/mpc/); ``overrides``: its top-level keys merged over it; ``gear``: the
-    gear's line (agents.gear_line) the ship keeps on the gear's task with the MPC config's ``gear.steering: line``;
-    ``turn_advance_m``: how far before a waypoint the gear line holds its offset for the turn (m: the MPC's plan sees
-    the next leg only past the waypoint's perpendicular, its turn starts about that far before); ``record``: keep each
-    ship's per-sample record (mpc.record; it only observes: the actions are the same without)."""
+    gear's path (agents.gear_path) the ship keeps on the gear's task with the MPC config's ``gear.steering: line``;
+    ``record``: keep each ship's per-sample record (mpc.record; it only observes: the actions are the same without)."""
 
     config: str = "mpc"
     overrides: dict[str, Any] = Field(default_factory=dict)
     gear: GearLineSpec = GearLineSpec()
-    turn_advance_m: NonNegative = 100.0
     record: bool = True
 
 
@@ -74,6 +70,8 @@ def measurements(decoded: Mapping[str, np.ndarray], info: Mapping[str, np.ndarra
          "r": float(decoded["yaw_rate"][i]), "u_water": float(decoded["speed_through_water"][i]), "n": float(decoded["rpm"][i]),
          "shaft_torque_ratio": float(torque[i]) if torque is not None else float(decoded["shaft_torque"][i]),
          "delta": float(decoded["rudder"][i]), "azimuth": az, "thrust": float(decoded["thruster_thrust"][i])}
+    if "transverse_log" in decoded:  # the two-axis log's sway through the water, > 0 to starboard
+        y["v_water"] = float(decoded["transverse_log"][i])
     if "gear_aft" in decoded:  # trawl positioning: the gear from the towing point, body axes
         y.update(gear_aft=float(decoded["gear_aft"][i]), gear_starboard=float(decoded["gear_starboard"][i]))
     wind = (float(decoded["apparent_wind_speed"][i]),
@@ -102,12 +100,14 @@ class MPCController(Controller):
         vessel = self.config.prediction.vessel
         prediction_model = context.model if vessel == "env" else load_model(vessel, context.model.options)
         self.build = build_for(prediction_model, self.config, context.dt)
-        self.gear_line = (GearLine(self.params.gear, context.dt, context.speed, self.params.turn_advance_m)
-                          if self.limits.gear and self.config.gear.steering == "line" else None)
+        trawl = context.model.trawl
+        lever = -trawl.x_tow if trawl is not None and trawl.states else None
+        waypoint_scale = context.scales["waypoint_scale"]
+        self.guide = (GearGuide(self.params.gear, context.track, context.dt, context.speed, lever, waypoint_scale)
+                      if self.limits.gear and self.config.gear.steering == "line" and lever is not None else None)
+        self.legs = self.guide.legs if self.guide is not None else LegTracker(context.track, context.dt, waypoint_scale, lever)
         self.ships: list = []
         self._azimuth: list[Optional[float]] = []
-        self._along: np.ndarray = np.zeros(0)
-        self._to_go: np.ndarray = np.zeros(0)
 
     def reset(self, n: int, seeds: Optional[Sequence[Optional[int]]] = None) -> None:
         from mpc.controller import ShipMpc
@@ -119,58 +119,58 @@ class MPCController(Controller):
         for ship in self.ships:
             ship.reset()
         self._azimuth = [None] * n
-        self._along = np.zeros(n)
-        self._to_go = np.full(n, np.nan)
-        self._sog = np.full(n, np.nan)
-        self._leg = np.zeros(n, dtype=int)
         self.last_decision_s = np.zeros(n)
-        if self.gear_line is not None:
-            self.gear_line.reset(n)
+        if self.guide is not None:
+            self.guide.reset(n)
+        else:
+            self.legs.reset(n)
 
-    def _legs(self, decoded: Mapping[str, np.ndarray]) -> None:
-        """Follow each ship's active leg as the env does (it moves on past the perpendicular at the leg's end): the
-        distance to the next waypoint jumps up when a new leg starts. The ship's MPC re-expresses its estimate and
-        plan in the new leg's frame."""
-        to_go = decoded["waypoint_distance"]
-        track = self.context.track
-        col = track.column
-        for i, ship in enumerate(self.ships):
-            if np.isfinite(self._to_go[i]) and to_go[i] > self._to_go[i] + LEG_JUMP_M and self._leg[i] < track.n_segments - 1:
-                k = self._leg[i]
-                ship.change_leg((col["start_n"][k], col["start_e"][k], col["course"][k]),
-                                (col["start_n"][k + 1], col["start_e"][k + 1], col["course"][k + 1]))
-                self._leg[i] = k + 1
-                self._along[i] -= col["length"][k]
-        self._to_go = to_go.copy()
+    def _follow_legs(self, decoded: Mapping[str, np.ndarray]) -> None:
+        """Follow each ship's active leg and along-track position (agents.gear_path.LegTracker, through the guide when
+        there is one); a ship's MPC re-expresses its estimate and plan in the frame of a new leg."""
+        old = self.legs.leg.copy()
+        if self.guide is not None:
+            self.guide.update(decoded)
+        else:
+            self.legs.update(decoded)
+        col = self.context.track.column
+        for i in np.flatnonzero(self.legs.changed):
+            k, j = old[i], self.legs.leg[i]
+            self.ships[i].change_leg((col["start_n"][k], col["start_e"][k], col["course"][k]),
+                                     (col["start_n"][j], col["start_e"][j], col["course"][j]))
 
-    def _along_track(self, decoded: Mapping[str, np.ndarray]) -> np.ndarray:
-        """Along-track position on the active leg (m): its length minus the waypoint distance where that is inside the
-        observation's saturation (waypoint_scale), else dead reckoning from the ground velocity along the track."""
-        sog = decoded["sog_along_track"]
-        started = np.isfinite(self._sog)
-        along = np.where(started, self._along + 0.5 * (sog + np.where(started, self._sog, sog)) * self.context.dt, 0.0)
-        to_go = decoded["waypoint_distance"]
-        inside = to_go < 0.999 * self.context.scales["waypoint_scale"]
-        along = np.where(inside, self.context.track.column["length"][self._leg] - to_go, along)
-        self._sog = sog.copy()
-        return along
+    def _path_references(self, i: int, decoded: Mapping[str, np.ndarray]) -> tuple[np.ndarray, tuple[float, float, float]]:
+        """Ship i's path at the plan's nodes, (K + 1, 3): (x, y) m and course rad in its leg's frame, where the ship
+        would be at its present ground speed along the path; and its gear's leg (start x, y, course) in that frame."""
+        st, grid = self.guide.last_state, self.build.grid
+        leg = self.legs.leg_pose(i)
+        turn = leg[2] - st.course[i]  # leg frame -> the path's frame
+        sa, sc = float(decoded["sog_along_track"][i]), float(decoded["sog_cross_track"][i])
+        speed = max(sa * math.cos(turn) - sc * math.sin(turn), 0.3 * self.context.speed)
+        s = st.path_s[i] + speed * grid.interval_s * np.arange(grid.intervals + 1)
+        north, east, course = self.guide.paths[i].at(s)
+        x, y = to_frame(north, east, leg)
+        col, g = self.context.track.column, st.gear_leg[i]
+        gx, gy = to_frame(col["start_n"][g], col["start_e"][g], leg)
+        return (np.stack([x, y, wrap(course - leg[2])], axis=1),
+                (float(gx), float(gy), float(wrap(np.asarray(col["course"][g] - leg[2])))))
 
     def act(self, obs: np.ndarray, info: Mapping[str, np.ndarray]) -> np.ndarray:
         a = self._check_obs(obs)
         decoded = self.context.decode(a)
-        self._legs(decoded)
-        self._along = self._along_track(decoded)
+        self._follow_legs(decoded)
         ctx, m = self.context, self.context.model
-        # the ship's line for its gear (agents.gear_line): y_ref = e - (e + o + k e_g)
-        line = (decoded["cross_track"] - self.gear_line.steering_error(decoded) if self.gear_line is not None
-                else np.zeros(self.n))
         actions = np.zeros((self.n, ctx.act_dim), dtype=np.float32)
         sc = ctx.scales
         for i, ship in enumerate(self.ships):
             started = time.perf_counter()
-            y, wind = measurements(decoded, info, i, self._azimuth[i], float(self._along[i]))
+            y, wind = measurements(decoded, info, i, self._azimuth[i], float(self.legs.along[i]))
             self._azimuth[i] = y["azimuth"]
-            cmd = ship.step(y, wind, float(line[i]))
+            if self.guide is not None:  # the ship's path for its gear (agents.gear_path), shifted by the feedback
+                path, gear_leg = self._path_references(i, decoded)
+                cmd = ship.step(y, wind, -float(self.guide.last_state.shift[i]), path=path, gear_leg=gear_leg)
+            else:
+                cmd = ship.step(y, wind)
             row = np.zeros(ctx.act_dim)
             row[0] = cmd["delta_cmd"] / m.limits.rudder_max
             row[1] = (cmd["n_cmd"] - sc["n_mid"]) / sc["n_half"]
@@ -201,8 +201,7 @@ class MPCController(Controller):
             plan = ship.planned_positions()
             if plan is None:
                 continue
-            k = self._leg[i]
-            leg = (col["start_n"][k], col["start_e"][k], col["course"][k])
+            leg = self.legs.leg_pose(i)
             slide = 0.0
             if north_m is not None and east_m is not None:
                 along = (north_m[i] - leg[0]) * math.cos(leg[2]) + (east_m[i] - leg[1]) * math.sin(leg[2])

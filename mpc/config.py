@@ -133,9 +133,12 @@ class PredictionSpec(Frozen):
 class ObserverSpec(Frozen):
     """Extended Kalman filter noise levels (standard deviations; process noise per sqrt(s)) and the wind filter.
 
-    The disturbance states (current north/east in m/s, surge and yaw acceleration biases) random-walk with
-    ``current_ms`` / ``bias_u_ms2`` / ``bias_r_degs2`` per sqrt(s); the ship's velocities with ``velocity_ms``
-    and ``yaw_rate_degs`` (model error, gusts, waves). The anemometer's true wind is low-passed with time
+    The disturbance states (current north/east in m/s, surge, sway and yaw acceleration biases) random-walk with
+    ``current_ms`` / ``bias_u_ms2`` / ``bias_v_ms2`` / ``bias_r_degs2`` per sqrt(s); the ship's velocities with
+    ``velocity_ms`` and ``yaw_rate_degs`` (model error, gusts, waves). ``measured_transverse_log_ms``: the two-axis
+    log's sway component v_w (ASSUMED 0.02 m/s white, as the surge log's ``measured_velocity_ms``: a Doppler log
+    averaged over the 1 s sample; a calibration offset of the log is not modelled, and it would read as a current
+    across the ship; the env reports it exact). The anemometer's true wind is low-passed with time
     constant ``wind_filter_s`` (the MPC predicts with the mean, not the gust of the moment). ``waves_from_wind``:
     predict the wave drift of the sea the mean wind implies (the Beaufort table, from the wind's direction), as a
     bridge judges the sea; the observer's biases carry the difference.
@@ -147,11 +150,14 @@ class ObserverSpec(Frozen):
     yaw_rate_degs: Positive = 0.01
     current_ms: Positive = 0.01
     bias_u_ms2: Positive = 2e-4
+    bias_v_ms2: Positive = 2e-4  # sway acceleration bias random walk, m/s^2 per sqrt(s) (as the surge bias's)
     bias_r_degs2: Positive = 2e-4
     initial_current_ms: Positive = 0.5
     initial_bias_u_ms2: Positive = 5e-3
+    initial_bias_v_ms2: Positive = 5e-3  # prior sigma of the sway bias, m/s^2 (about 60 kN on the sway mass)
     initial_bias_r_degs2: Positive = 5e-3
     measured_velocity_ms: Positive = 0.02
+    measured_transverse_log_ms: Positive = 0.02  # the two-axis log's sway through the water v_w (see the docstring)
     measured_yaw_rate_degs: Positive = 0.01
     measured_torque_ratio: Positive = 0.01
     gear_ms: Positive = 0.1  # the gear's position random walk (m per sqrt(s)): the taut prediction against a gear with mass

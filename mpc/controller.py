@@ -38,7 +38,7 @@ from .planner import ActuatorBounds, Planner, PlannerCounters, constraint_upper_
 from .prediction import Prediction
 from .qp import QpResult
 from .record import PATHS, MpcRecord, PlanMetrics, RecordLayout, plan_terms, status_name
-from .shooting import Grid, ShootingFunction
+from .shooting import COST_PARAMETERS, GEAR_LEG_PARAMETERS, PATH_PARAMETERS, Grid, ShootingFunction
 
 log = logging.getLogger(__name__)
 
@@ -245,17 +245,21 @@ class ShipMpc:
         if self.record is not None:
             self.record.clear()
 
-    def step(self, y: dict, wind: tuple[float, float], line_m: float = 0.0) -> dict:
+    def step(self, y: dict, wind: tuple[float, float], line_m: float = 0.0, path: Optional[np.ndarray] = None,
+             gear_leg: Optional[tuple[float, float, float]] = None) -> dict:
         """Commands (ship.layout.COMMANDS names) for measurements ``y`` (observer MEASUREMENTS names, SI, psi the
         heading from the leg's course), the anemometer ``wind`` (apparent speed m/s, direction it comes from in
-        body axes, rad) and the ship's line ``line_m`` (m across the track, + to starboard: where the ship should be
-        for its gear to keep the track; 0 on the ship's task)."""
+        body axes, rad) and the ship's line ``line_m`` (m, + to starboard of its path: where the ship should be for its
+        gear to keep the track; 0 on the ship's task). ``path``: the ship's path at the plan's nodes, (intervals + 1,
+        3) of (x m, y m, course rad) in the leg's frame (mpc.shooting PATH_PARAMETERS; None: the leg itself);
+        ``gear_leg``: the gear's leg (start x m, y m, course rad) in that frame, which the corridor bounds the gear's
+        distance from (None: the ship's leg)."""
         started, cpu = time.perf_counter(), time.thread_time()
         self.counters.samples += 1
         self._shifted = False
         self._note = SampleNote()
         try:
-            commands = self._step(y, wind, line_m)
+            commands = self._step(y, wind, line_m, path, gear_leg)
         except (RuntimeError, ValueError, np.linalg.LinAlgError, FloatingPointError) as exc:
             self.counters.errors += 1
             self.counters.fallbacks += 1
@@ -269,7 +273,8 @@ class ShipMpc:
             self._record_sample()
         return commands
 
-    def _step(self, y: dict, wind: tuple[float, float], line_m: float) -> dict:
+    def _step(self, y: dict, wind: tuple[float, float], line_m: float, path: Optional[np.ndarray],
+              gear_leg: Optional[tuple[float, float, float]]) -> dict:
         obs, pred, dt = self.observer, self.pred, self.limits.dt
         bad = [k for k, v in y.items() if not math.isfinite(v)] + (["wind"] if not all(map(math.isfinite, wind)) else [])
         if bad:
@@ -287,7 +292,13 @@ class ShipMpc:
         p = obs.parameters(env)
         self.last_p = p  # the parameters of this interval, for the filter's next time update
         x = obs.prediction_state()
-        c = cost_parameters(self.config, self.build.grid.interval_s, self.references(x, env, p, line_m))
+        refs = self.references(x, env, p, line_m)
+        if gear_leg is not None:
+            refs.update(zip(GEAR_LEG_PARAMETERS, gear_leg))
+        c = cost_parameters(self.config, self.build.grid.interval_s, refs)
+        if path is not None:  # a row per node: the path's point and course there
+            c = np.tile(c, (self.build.grid.intervals + 1, 1))
+            c[:, [COST_PARAMETERS.index(n) for n in PATH_PARAMETERS]] = path
         note = self._note
         note.c = c
         if not self.started:

@@ -14,7 +14,7 @@ import numpy as np
 
 from .planner import Planner, slack_penalties
 from .qp import INF, QpResult
-from .shooting import CONSTRAINT_SLACK, CONSTRAINTS, SLACKS, constraint_expressions, residual_expressions
+from .shooting import CONSTRAINT_SLACK, CONSTRAINTS, SLACKS, constraint_expressions, node_parameters, residual_expressions
 
 
 class IpoptProblem:
@@ -36,20 +36,20 @@ class IpoptProblem:
         for i, name in enumerate(CONSTRAINTS):
             E[i, SLACKS.index(CONSTRAINT_SLACK[name])] = 1.0
         Xs, Us, Ss = ca.MX.sym("X", nx, N + 1), ca.MX.sym("U", nu, N), ca.MX.sym("S", ns, N)
-        P, C = ca.MX.sym("p", pred.np), ca.MX.sym("c", planner.sh.n_cost)
+        P, C = ca.MX.sym("p", pred.np), ca.MX.sym("c", planner.sh.n_cost, N + 1)  # a column per node
         X = Xs * ca.repmat(ca.DM(xs), 1, N + 1)
         U = Us * ca.repmat(ca.DM(us), 1, N)
         Fm = F.map(N)(X[:, :N], U, P)
-        r = stage_r.map(N)(X[:, :N], U, P, C)
-        rN = term_r(X[:, N], P, C) * planner.terminal_factor
-        g = cons.map(N)(X[:, 1:], P, C) - ca.mtimes(ca.DM(E), Ss)
+        r = stage_r.map(N)(X[:, :N], U, P, C[:, :N])
+        rN = term_r(X[:, N], P, C[:, N]) * planner.terminal_factor
+        g = cons.map(N)(X[:, 1:], P, C[:, 1:]) - ca.mtimes(ca.DM(E), Ss)
         q = planner.config.constraints.penalty_quadratic
         rho = ca.DM(slack_penalties(planner.config))
         J = 0.5 * ca.sumsqr(r) + 0.5 * ca.sumsqr(rN) + ca.dot(rho, ca.sum2(Ss)) + 0.5 * q * ca.sumsqr(Ss)
         gaps = (X[:, 1:] - Fm) / ca.repmat(ca.DM(xs), 1, N)
         w = ca.vertcat(ca.vec(Xs), ca.vec(Us), ca.vec(Ss))
         self.n_gap, self.n_con = nx * N, ng * N
-        nlp = {"x": w, "p": ca.vertcat(P, C), "f": J, "g": ca.vertcat(ca.vec(gaps), ca.vec(g))}
+        nlp = {"x": w, "p": ca.vertcat(P, ca.vec(C)), "f": J, "g": ca.vertcat(ca.vec(gaps), ca.vec(g))}
         opts = {"ipopt.max_iter": int(max_iter), "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False,
                 "ipopt.hessian_approximation": "limited-memory", "ipopt.tol": 1e-6, "ipopt.acceptable_tol": 1e-4,
                 "ipopt.acceptable_iter": 5, "ipopt.mu_strategy": "adaptive"}
@@ -74,7 +74,7 @@ class IpoptProblem:
         w0 = np.concatenate([(planner.X / self.x_scale).ravel(), (planner.U / self.u_scale).ravel(), np.zeros(N * ns)])
         lbg = np.concatenate([np.zeros(self.n_gap), np.full(self.n_con, -np.inf)])
         ubg = np.concatenate([np.zeros(self.n_gap), np.tile(np.where(constraint_upper >= INF, np.inf, constraint_upper), N)])
-        sol = self.solver(x0=np.clip(w0, lbw, ubw), lbx=lbw, ubx=ubw, lbg=lbg, ubg=ubg, p=np.concatenate([p, c]))
+        sol = self.solver(x0=np.clip(w0, lbw, ubw), lbx=lbw, ubx=ubw, lbg=lbg, ubg=ubg, p=np.concatenate([p, node_parameters(c, N).ravel()]))
         stats = self.solver.stats()
         ok = bool(stats["success"])
         planner.last_nlp = ipopt_result(stats)

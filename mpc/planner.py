@@ -18,7 +18,7 @@ import numpy as np
 
 from .config import MpcConfig
 from .qp import INF, GaussNewtonQp, QpResult
-from .shooting import COST_PARAMETERS, CONSTRAINTS, SLACKS, ShootingFunction
+from .shooting import COST_PARAMETERS, CONSTRAINTS, GEAR_LEG_PARAMETERS, PATH_PARAMETERS, SLACKS, ShootingFunction
 
 
 @dataclass
@@ -256,13 +256,15 @@ def constraint_upper_bounds(config: MpcConfig) -> np.ndarray:
 def cost_parameters(config: MpcConfig, interval_s: float, refs: dict) -> np.ndarray:
     """The cost-side parameter vector (COST_PARAMETERS) of a config, the grid's interval (s) and the references
     ``refs``: speed_ref (m/s), heading_ref (rad), azimuth_ref (rad), rpm_ref (rev/s), scale_rpm (rev/s),
-    corridor_limit (m), torque_limit (Q/Q_rated), power_limit (P/P_rated)."""
+    corridor_limit (m), torque_limit (Q/Q_rated), power_limit (P/P_rated); the path and the gear's leg default to the
+    frame's x axis (mpc.shooting PATH_PARAMETERS, GEAR_LEG_PARAMETERS)."""
     w, s, con = config.weights, config.scales, config.constraints
     values = {f"w_{n}": math.sqrt(getattr(w, n) * interval_s) for n in
               ("cross_track", "speed", "yaw_rate", "rudder", "thrust", "rpm", "heading", "thruster_side",
                "rudder_rate", "rpm_rate", "azimuth_rate", "thrust_rate")}
     values.update(scale_cross_track=s.cross_track_m, scale_speed=s.speed_ms, scale_yaw_rate=math.radians(s.yaw_rate_deg_s),
                   scale_heading=math.radians(s.heading_deg), heading_limit=math.radians(con.heading_max_deg))
+    values.update({n: 0.0 for n in PATH_PARAMETERS + GEAR_LEG_PARAMETERS})  # the frame's x axis (mpc.shooting)
     values.update(refs)
     missing = [n for n in COST_PARAMETERS if n not in values]
     if missing:

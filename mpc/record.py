@@ -64,7 +64,7 @@ from ship.codegen import compile_batch
 
 from .prediction import Prediction
 from .shooting import (COST_PARAMETERS, CONSTRAINT_SLACK, CONSTRAINTS, SLACKS, STATE_RESIDUALS, Grid,
-                       constraint_expressions, residual_expressions)
+                       constraint_expressions, node_parameters, residual_expressions)
 
 PATHS = ("rti", "ipopt", "cold_ipopt", "cold_sqp", "cold_failed", "qp_failed", "timeout", "error")
 PATH_DOC = {
@@ -141,11 +141,12 @@ class PlanMetrics:
             parts[name] = ca.reshape(row[k:k + self.sizes[name]], rows, self.sizes[name] // rows)
             k += self.sizes[name]
         X, U, S, dU = parts["X"], parts["U"], parts["S"], parts["dU"]
-        prow = ca.SX.sym("p", npar + nc + 2 + ns + nu)
-        P, C = prow[:npar], prow[npar:npar + nc]
-        tf, q = prow[npar + nc], prow[npar + nc + 1]
-        rho, span = prow[npar + nc + 2:npar + nc + 2 + ns], prow[npar + nc + 2 + ns:]
-        nodes = [node(X[:, j], U[:, j] if j < K else ca.SX.zeros(nu), P, C) for j in range(K + 1)]
+        nC = nc * (K + 1)  # a column of cost parameters per node (mpc.shooting.node_parameters)
+        prow = ca.SX.sym("p", npar + nC + 2 + ns + nu)
+        P, C = prow[:npar], ca.reshape(prow[npar:npar + nC], nc, K + 1)
+        tf, q = prow[npar + nC], prow[npar + nC + 1]
+        rho, span = prow[npar + nC + 2:npar + nC + 2 + ns], prow[npar + nC + 2 + ns:]
+        nodes = [node(X[:, j], U[:, j] if j < K else ca.SX.zeros(nu), P, C[:, j]) for j in range(K + 1)]
         R = ca.horzcat(*[n[0] for n in nodes])
         G = ca.horzcat(*[n[1] for n in nodes[1:]])  # (ng, K): the constrained nodes 1..K
         SIG = ca.horzcat(*[n[2] for n in nodes])
@@ -167,7 +168,7 @@ class PlanMetrics:
         """The plan part of a record row (``width`` values; see the class docstring)."""
         step = self._zero_step if dU is None else dU
         row = np.concatenate([X.ravel(), U.ravel(), S.ravel(), step.ravel()])[None, :]
-        out = self._fn(row, self._unused, np.concatenate([p, c, terms])[None, :])[0]
+        out = self._fn(row, self._unused, np.concatenate([p, node_parameters(c, self.grid.intervals).ravel(), terms])[None, :])[0]
         if dU is None:
             out[PLAN_SCALARS.index("step")] = np.nan
         return out

@@ -52,12 +52,19 @@ CONSTRAINTS = ("torque", "power", "corridor_starboard", "corridor_port", "headin
 SLACKS = ("torque", "power", "corridor", "heading")
 CONSTRAINT_SLACK = {"torque": "torque", "power": "power", "corridor_starboard": "corridor", "corridor_port": "corridor",
                     "heading_starboard": "heading", "heading_port": "heading"}
+# per node: the ship's path there (a point, m, and its course, rad, in the MPC's frame): the cross-track residual is the
+# distance from the path's tangent line at that point, the heading's reference and bound are about its course. The
+# default (0, 0, 0) at every node is the frame's x axis: e = y, as on a straight leg (mpc.controller.straight_path)
+PATH_PARAMETERS = ("path_x", "path_y", "path_course")
+# the gear's leg (its start, m, and course, rad, in the MPC's frame): the corridor bounds the gear's distance from it
+GEAR_LEG_PARAMETERS = ("gear_leg_x", "gear_leg_y", "gear_leg_course")
 # cost-side parameters: square-root weights of each residual (x seconds already), references and limits
 COST_PARAMETERS = (tuple(f"w_{n}" for n in STATE_RESIDUALS + INPUT_RESIDUALS)
                    + ("speed_ref", "heading_ref", "azimuth_ref", "rpm_ref", "cross_track_ref", "gear_task", "gear_lead_s",
                       "corridor_gear", "trawl_speed_task",
                       "scale_cross_track", "scale_speed", "scale_yaw_rate", "scale_heading", "scale_rpm",
-                      "torque_limit", "power_limit", "corridor_limit", "heading_limit"))
+                      "torque_limit", "power_limit", "corridor_limit", "heading_limit")
+                   + PATH_PARAMETERS + GEAR_LEG_PARAMETERS)
 
 
 @dataclass(frozen=True)
@@ -86,13 +93,13 @@ def residual_expressions(pred: Prediction, x, u, p, c, with_inputs: bool = True)
     lead = task["gear_cross_track"] + cp["gear_lead_s"] * task["gear_cross_rate"]
     speed = ts * task["trawl_speed"] + (1.0 - ts) * sig["u_water_ms"]
     state = {
-        "cross_track": (g * lead + (1.0 - g) * (x[ix["y"]] - cp["cross_track_ref"])) / cp["scale_cross_track"],
+        "cross_track": (g * lead + (1.0 - g) * (path_offset(x, ix, cp) - cp["cross_track_ref"])) / cp["scale_cross_track"],
         "speed": (speed - cp["speed_ref"]) / cp["scale_speed"],
         "yaw_rate": x[ix["r"]] / cp["scale_yaw_rate"],
         "rudder": x[ix["delta"]] / lim.rudder_max,
         "thrust": x[ix["thrust"]] / t_max if pred.has_thruster else 0.0 * x[0],
         "rpm": (x[ix["n_ref"]] - cp["rpm_ref"]) / cp["scale_rpm"],
-        "heading": (x[ix["psi"]] - cp["heading_ref"]) / cp["scale_heading"],
+        "heading": (x[ix["psi"]] - cp["path_course"] - cp["heading_ref"]) / cp["scale_heading"],
         "thruster_side": (x[ix["azimuth"]] - cp["azimuth_ref"]) / math.pi if pred.has_thruster else 0.0 * x[0],
     }
     res = [cp[f"w_{n}"] * state[n] for n in STATE_RESIDUALS]
@@ -107,13 +114,27 @@ def residual_expressions(pred: Prediction, x, u, p, c, with_inputs: bool = True)
     return ca.vertcat(*res)
 
 
+def path_offset(x, ix: dict, cp: dict):
+    """The ship's distance (m, + to starboard) from the tangent line of its path at the node's path point (SX)."""
+    dx, dy = x[ix["x"]] - cp["path_x"], x[ix["y"]] - cp["path_y"]
+    return dy * ca.cos(cp["path_course"]) - dx * ca.sin(cp["path_course"])
+
+
 def constraint_expressions(pred: Prediction, x, p, c) -> ca.SX:
-    """The soft-constraint functions g(x) <= slack at a node (SX), order of CONSTRAINTS."""
+    """The soft-constraint functions g(x) <= slack at a node (SX), order of CONSTRAINTS. The corridor bounds the
+    gear's distance from its own leg (GEAR_LEG_PARAMETERS; the ship's y without a gear), the heading its angle from
+    the path's course at the node."""
     cp = {n: c[i] for i, n in enumerate(COST_PARAMETERS)}
     sig = pred.signal_expressions(x, p)
     gear = cp["corridor_gear"]
-    e = gear * pred.task_expressions(x, p)["gear_cross_track"] + (1.0 - gear) * x[pred.ix["y"]]
-    psi = x[pred.ix["psi"]]
+    task = pred.task_expressions(x, p)
+    if "gear_x" in pred.ix:
+        gx, gy = x[pred.ix["gear_x"]] - cp["gear_leg_x"], x[pred.ix["gear_y"]] - cp["gear_leg_y"]
+        gear_e = gy * ca.cos(cp["gear_leg_course"]) - gx * ca.sin(cp["gear_leg_course"])
+    else:
+        gear_e = task["gear_cross_track"]
+    e = gear * gear_e + (1.0 - gear) * x[pred.ix["y"]]
+    psi = x[pred.ix["psi"]] - cp["path_course"]
     g = {
         "torque": sig["engine_load_ratio"] - cp["torque_limit"],
         "power": sig["thruster_power_ratio"] - cp["power_limit"],
@@ -125,10 +146,23 @@ def constraint_expressions(pred: Prediction, x, p, c) -> ca.SX:
     return ca.vertcat(*[g[n] for n in CONSTRAINTS])
 
 
+def node_parameters(c: np.ndarray, intervals: int) -> np.ndarray:
+    """The cost parameters of every node, (intervals + 1, len(COST_PARAMETERS)): ``c`` as is when it has a row per
+    node, else its one row repeated (the same references all along the horizon)."""
+    c = np.asarray(c, dtype=float)
+    if c.ndim == 1:
+        return np.broadcast_to(c, (intervals + 1, c.size))
+    if c.shape != (intervals + 1, len(COST_PARAMETERS)):
+        raise ValueError(f"cost parameters of shape {c.shape}: expected ({len(COST_PARAMETERS)},) or "
+                         f"({intervals + 1}, {len(COST_PARAMETERS)}), a row per node")
+    return c
+
+
 class ShootingFunction:
     """The compiled problem-data function of a prediction on a grid (see the module docstring).
 
-    ``evaluate(X (N+1, nx), U (N, nu), p (np,), c (len(COST_PARAMETERS),))`` returns a dict of arrays:
+    ``evaluate(X (N+1, nx), U (N, nu), p (np,), c)`` returns a dict of arrays (c: the cost parameters, COST_PARAMETERS,
+    one row for every node or a row (N+1, nc) per node, ``node_parameters``):
     F (N, nx), A (N, nx, nx), B (N, nx, nu), r (N, nr), Jr_x (N, nr, nx), Jr_u (N, nr, nu) at the nodes 0..N-1,
     r_N (nr_x,), Jr_N (nr_x, nx) at the last node, g (N+1, ng) and G (N+1, ng, nx) at all nodes.
     """
@@ -159,12 +193,12 @@ class ShootingFunction:
         rk, jrx, jru, gk, jgk = node(xk, uk, pk, ck)
         stage = ca.Function("mpc_stage", [xk, uk, pk, ck], [xs, A, B, rk, jrx, jru, gk, jgk])
         stages = stage.map(N, "serial")
-        Xin, Uin, Pin = ca.MX.sym("X", nx * (N + 1)), ca.MX.sym("U", nu * N), ca.MX.sym("P", npar + nc)
+        Xin, Uin, Pin = ca.MX.sym("X", nx * (N + 1)), ca.MX.sym("U", nu * N), ca.MX.sym("P", npar + nc * (N + 1))
         Xm = ca.reshape(Xin, nx, N + 1)
         Um = ca.reshape(Uin, nu, N)
-        pm, cm = Pin[:npar], Pin[npar:]
-        outs = stages(Xm[:, :N], Um, pm, cm)
-        rN, jrN, gN, jgN = terminal(Xm[:, N], pm, cm)
+        pm, cm = Pin[:npar], ca.reshape(Pin[npar:], nc, N + 1)  # a column of cost parameters per node
+        outs = stages(Xm[:, :N], Um, pm, cm[:, :N])
+        rN, jrN, gN, jgN = terminal(Xm[:, N], pm, cm[:, N])
         flat = [ca.vec(ca.densify(o)) for o in list(outs) + [rN, jrN, gN, jgN]]  # dense: the C writes every entry
         self.symbolic = ca.Function(name, [Xin, Uin, Pin], [ca.vertcat(*flat)])
         # the rollout: nodes from x_0 and the inputs (an initial guess consistent with the dynamics)
@@ -191,7 +225,7 @@ class ShootingFunction:
 
     def rollout(self, x0: np.ndarray, U: np.ndarray, p: np.ndarray) -> np.ndarray:
         """Nodes (N+1, nx) of the prediction from x0 (nx,) under inputs U (N, nu), parameters p (np,)."""
-        pin = np.concatenate([p, np.zeros(self.n_cost)]).reshape(1, -1)
+        pin = np.concatenate([p, np.zeros(self.n_cost * (self.grid.intervals + 1))]).reshape(1, -1)
         out = self._rollout(np.ascontiguousarray(x0, dtype=np.float64).reshape(1, -1),
                             np.ascontiguousarray(U, dtype=np.float64).reshape(1, -1), pin)[0]
         return out.reshape(self.grid.intervals + 1, self.pred.nx)
@@ -202,7 +236,7 @@ class ShootingFunction:
         nx, nu = pred.nx, pred.nu
         xin = np.ascontiguousarray(X, dtype=np.float64).reshape(1, -1)  # rows of X are nodes: vec of (nx, N+1) column-major
         uin = np.ascontiguousarray(U, dtype=np.float64).reshape(1, -1)
-        pin = np.concatenate([p, c]).reshape(1, -1)
+        pin = np.concatenate([p, node_parameters(c, N).ravel()]).reshape(1, -1)
         out = self._fn(xin, uin, pin)[0]
         data, k = {}, 0
         for key, (rows, cols) in self.sizes:

@@ -1,0 +1,433 @@
+"""The path a ship sails so that its gear keeps the track, turns included: the skipper's rule, shared by the autopilot
+and the MPC.
+
+A trawl gear towed through the water on a taut warp moves along the warp (ship/trawl.py): in the water's frame it is
+the tractrix of the towing point, which is always the warp's length d ahead of it along the gear's own velocity
+through the water. So the towing point that makes the gear sail a wanted ground path g(sigma) (sigma its arc length,
+unit tangent t) at the trawling speed V through the water in a current c is
+
+    tow(sigma) = g(sigma) + d w / V,   w = s t - c,   s = c.t + sqrt(V^2 - (c.n)^2)      (|w| = V)
+
+with w the gear's water velocity and s its ground speed (envs.schedule's pace), and midships is the towing point's
+lever |x_tow| further along the ship's heading (the towing point's own water velocity). On a straight leg this is the
+line offset up-current by d c_n / V (the gear trawls that far down-current of the ship); round a corner the gear's
+path is an arc tangent to both legs (``turn_radius_over_distance`` x d, at most what the corner's legs leave room for,
+envs.turns.corner_radii), and the ship's path (``ship_route``) then runs on past the corner by about d - R tan(theta/2),
+turns hard into a circle of radius sqrt(R^2 + d^2) about the arc's centre, and straightens onto the next leg offset as
+before: sailing past the mark and coming round, as a skipper leads a trawl round a turn. Turning at the waypoint
+instead drags the gear across the corner: 150 m and the corridor edge for every controller in the default suite's
+60 deg turns (README, issue 18).
+
+The radius. The gear's arc of radius R is sailed by the towing point on sqrt(R^2 + d^2), so the gear goes at
+R / sqrt(R^2 + d^2) of the towing point's speed, and it lies up to R (1 - sqrt(1 - tan^2(theta/2))) off its first leg
+where the env changes its leg (the perpendicular through the waypoint): a tight arc keeps the gear near the legs but
+slows it, a wide one keeps it at speed but swings it out. The default R = d keeps the gear at 0.71 of the ship's
+speed (the shaft's margin makes up some of it) and within 0.18 d (about 100 m of a 157 m corridor) round a 60 deg
+corner.
+
+What the path's geometry leaves out (the plant's gear has mass and drag, its warp sags; the current estimate lags) is
+measured and fed back as in a steady tow: the steering error is e_P + delta + k e_g, with
+
+* e_P the ship's distance (m, + to starboard) from its path (``GuideState.path_error``);
+* delta a slow estimate of e_g + tau de_g/dt - e_P (low-passed over ``offset_time_constant_s``): for a gear on its
+  tractrix e_g + tau de_g/dt is where it is heading (tau = d / V), so delta is how far the ship must sit off its
+  modelled path for its gear to head onto the track. It is held while the gear is on or within d after an arc (the
+  legs of ship and gear differ there) and starts bumpless: the first error steered by is the gear's own cross-track;
+* k (``gain``) the gear's own error e_g, which answers before the slow delta has caught up.
+
+The current is measured as a bridge measures it, ground velocity (GNSS) minus water velocity (the two-axis log) in
+earth axes, low-passed over ``current_time_constant_s``; d is the trawl positioning's towing point-gear distance,
+low-passed likewise. Positions: the ship's leg and along-track position (``LegTracker``: the leg changes when the
+distance to the next waypoint jumps up; the along-track position from it within the observation's saturation, dead
+reckoned from the ground velocity before), its cross-track and heading from the observation, so earth (north, east)
+coordinates follow; the gear's from the trawl positioning (``gear_aft``, ``gear_starboard`` from the towing point).
+Units SI: m, s, rad (clockwise from north), m/s.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping, Optional
+
+import numpy as np
+
+from envs.config import NonNegative, Positive
+from envs.track import Track
+from envs.turns import corner_radii
+from ship.configbase import Frozen
+
+LEG_JUMP_M = 50.0  # m: a rise of the waypoint distance by more than this is a new leg
+SAMPLE_M = 5.0  # m between the gear path's samples on its straight parts
+ARC_STEP_RAD = math.radians(1.0)  # the gear path's samples on an arc
+SEARCH_BACK, SEARCH_AHEAD = 20, 400  # samples a ship's projection may move per call (it moves a few)
+
+
+class GearLineSpec(Frozen):
+    """The gear's path and the feedback round it (module docstring): delta's low-pass time constant (s), the gear
+    cross-track rate's filter time constant (s), the gain k of the gear's own error, the gear's arc radius at a
+    corner over the towing point-gear distance, the current and distance filters' time constant (s), how often the
+    path is rebuilt from the filtered current and distance (s), how far ahead on its path the autopilot takes
+    the course it steers about (m) and the width (m) over which the ship's path is rounded (``smoothed``)."""
+
+    offset_time_constant_s: Positive = 300.0
+    rate_time_constant_s: Positive = 30.0
+    gain: NonNegative = 2.0
+    turn_radius_over_distance: Positive = 1.0
+    current_time_constant_s: Positive = 60.0
+    rebuild_s: Positive = 10.0
+    preview_m: NonNegative = 100.0
+    smooth_m: NonNegative = 60.0
+
+
+@dataclass(frozen=True)
+class Polyline:
+    """A sampled path: ``points`` (K, 2) (north, east) m, ``s`` (K,) cumulative length m, ``course`` (K,) rad of the
+    segment from each sample to the next (the last repeats), ``hold`` (K,) bool: the feedback's delta is held there."""
+
+    points: np.ndarray
+    s: np.ndarray
+    course: np.ndarray
+    hold: np.ndarray
+
+    @classmethod
+    def through(cls, points: np.ndarray, hold: np.ndarray) -> "Polyline":
+        points = np.asarray(points, dtype=float)
+        step = np.diff(points, axis=0)
+        length = np.hypot(step[:, 0], step[:, 1])
+        keep = np.concatenate([[True], length > 1e-9])  # repeated points (a kink's two ends) carry no course
+        points, hold = points[keep], np.asarray(hold)[keep]
+        step = np.diff(points, axis=0)
+        course = np.arctan2(step[:, 1], step[:, 0])
+        s = np.concatenate([[0.0], np.cumsum(np.hypot(step[:, 0], step[:, 1]))])
+        return cls(points, s, np.concatenate([course, course[-1:]]), hold)
+
+    def project(self, north: float, east: float, hint: int) -> tuple[int, float, float]:
+        """The segment index, the arc length (m) and the signed distance (m, + to starboard) of the point nearest to
+        (north, east) among the segments near ``hint`` (the previous call's index)."""
+        lo = max(hint - SEARCH_BACK, 0)
+        hi = min(hint + SEARCH_AHEAD, len(self.s) - 1)
+        a, b = self.points[lo:hi], self.points[lo + 1:hi + 1]
+        ab = b - a
+        length2 = np.maximum((ab**2).sum(axis=1), 1e-12)
+        rel = np.array([north, east]) - a
+        t = np.clip((rel * ab).sum(axis=1) / length2, 0.0, 1.0)
+        foot = a + t[:, None] * ab
+        dist2 = ((np.array([north, east]) - foot) ** 2).sum(axis=1)
+        j = int(np.argmin(dist2))
+        k = lo + j
+        c, sn = math.cos(self.course[k]), math.sin(self.course[k])
+        dn, de = north - self.points[k, 0], east - self.points[k, 1]
+        return k, float(self.s[k] + t[j] * math.sqrt(length2[j])), de * c - dn * sn
+
+    def at(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(north, east, course) at arc lengths ``s`` (m; clamped to the path), interpolated along its segments."""
+        s = np.clip(np.asarray(s, dtype=float), self.s[0], self.s[-1])
+        k = np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, len(self.s) - 2)
+        f = (s - self.s[k]) / np.maximum(self.s[k + 1] - self.s[k], 1e-12)
+        p = self.points[k] + f[..., None] * (self.points[k + 1] - self.points[k])
+        return p[..., 0], p[..., 1], self.course[k]
+
+
+def gear_route(points: np.ndarray, radius_m: float, extend_m: float, hold_after_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The gear's wanted path along the track ``points`` ((K, 2) north, east, m): the legs, each corner rounded by an arc
+    of ``radius_m`` tangent to both legs (at most the radius the corner's legs leave room for), the first and last legs
+    extended by ``extend_m`` (the ship sails ahead of its gear). Returns samples (M, 2), their tangent course (M,, rad)
+    and whether each is on an arc or within ``hold_after_m`` after one (M,, bool)."""
+    points = np.asarray(points, dtype=float)
+    delta = np.diff(points, axis=0)
+    course = np.arctan2(delta[:, 1], delta[:, 0])
+    tangent = np.stack([np.cos(course), np.sin(course)], axis=1)
+    theta, _, room_radius = corner_radii(points)
+    turn = np.angle(np.exp(1j * np.diff(course))) if len(course) > 1 else np.zeros(0)
+    radius = np.minimum(radius_m, room_radius)
+    cut = np.where(np.isfinite(room_radius), radius * np.tan(0.5 * theta), 0.0)  # tangent length of each corner
+    out, courses, on_arc = [], [], []
+
+    def straight(a: np.ndarray, b: np.ndarray, chi: float) -> None:
+        n = max(int(math.ceil(np.hypot(*(b - a)) / SAMPLE_M)), 1)
+        f = np.arange(n)[:, None] / n
+        out.append(a + f * (b - a))
+        courses.append(np.full(n, chi))
+        on_arc.append(np.zeros(n, dtype=bool))
+
+    start = points[0] - extend_m * tangent[0]
+    for leg in range(len(course)):
+        end = points[leg + 1] - (cut[leg] if leg < len(cut) else 0.0) * tangent[leg]
+        if leg == len(course) - 1:
+            end = points[-1] + extend_m * tangent[-1]
+        straight(start, end, course[leg])
+        if leg < len(cut) and cut[leg] > 0.0:
+            side = math.copysign(1.0, turn[leg])  # + turning to starboard
+            normal = np.array([-tangent[leg][1], tangent[leg][0]]) * side  # towards the arc's centre
+            centre = end + radius[leg] * normal
+            n = max(int(math.ceil(abs(turn[leg]) / ARC_STEP_RAD)), 1)
+            phi = np.arange(n) / n * turn[leg]  # the course turned so far
+            chi = course[leg] + phi
+            # the point on the circle where the course is chi: centre - R (normal rotated by phi)
+            radial = np.stack([-np.sin(chi), np.cos(chi)], axis=1) * side
+            out.append(centre - radius[leg] * radial)
+            courses.append(chi)
+            on_arc.append(np.ones(n, dtype=bool))
+            start = points[leg + 1] + cut[leg] * tangent[leg + 1]
+        else:
+            start = end
+    out.append(start[None, :])
+    courses.append(np.array([course[-1]]))
+    on_arc.append(np.zeros(1, dtype=bool))
+    samples, chi, arc = np.concatenate(out), np.concatenate(courses), np.concatenate(on_arc)
+    # hold from an arc's first sample to hold_after_m past its last
+    along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(samples, axis=0).T))])
+    hold = arc.copy()
+    for end in np.flatnonzero(arc[:-1] & ~arc[1:]):
+        hold |= (along > along[end]) & (along <= along[end] + hold_after_m)
+    return samples, chi, hold
+
+
+def ship_route(gear: np.ndarray, course: np.ndarray, distance_m: float, lever_m: float,
+               current: tuple[float, float], speed: float) -> np.ndarray:
+    """Midships positions (M, 2) (north, east, m) that make a gear on a taut warp of ``distance_m`` (towing point to
+    gear) sail the samples ``gear`` with tangent ``course`` at ``speed`` through the water in ``current`` (north,
+    east, m/s): the towing point d w / V ahead of the gear (module docstring), midships ``lever_m`` further along the
+    towing point's water velocity."""
+    t = np.stack([np.cos(course), np.sin(course)], axis=1)
+    n = np.stack([-t[:, 1], t[:, 0]], axis=1)
+    c = np.asarray(current, dtype=float)
+    c_t, c_n = t @ c, n @ c
+    s = c_t + np.sqrt(np.maximum(speed**2 - c_n**2, (0.1 * speed) ** 2))
+    w = s[:, None] * t - c
+    w /= np.linalg.norm(w, axis=1, keepdims=True)
+    tow = gear + distance_m * w
+    # the towing point's ground velocity: d tow / d sigma times the gear's ground speed s (sigma the gear's arc length)
+    dsigma = np.hypot(*np.gradient(gear, axis=0).T)
+    dtow = np.gradient(tow, axis=0) / np.maximum(dsigma, 1e-9)[:, None]
+    water = dtow * s[:, None] - c
+    heading = water / np.maximum(np.linalg.norm(water, axis=1, keepdims=True), 1e-9)
+    return tow + lever_m * heading
+
+
+def smoothed(points: np.ndarray, hold: np.ndarray, width_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """The path through ``points`` resampled every SAMPLE_M m of its length and low-passed along it by a Gaussian of
+    standard deviation ``width_m`` (m; 0: as is), with its ``hold`` flags carried over. Where the gear's curvature
+    jumps (an arc's ends) the ship's path has a kink of atan(d / R) (61 deg for R = 0.55 d): no ship turns on the spot,
+    and one that lags a kink drags its gear off; rounded over a width w the ship sits about w / 3 off the kink, which
+    the tractrix passes to the gear reduced by about w / d."""
+    step = np.hypot(*np.diff(points, axis=0).T)
+    s = np.concatenate([[0.0], np.cumsum(step)])
+    grid = np.arange(0.0, s[-1], SAMPLE_M)
+    pts = np.stack([np.interp(grid, s, points[:, 0]), np.interp(grid, s, points[:, 1])], axis=1)
+    flags = hold[np.clip(np.searchsorted(s, grid, side="right") - 1, 0, len(s) - 1)]
+    if width_m <= 0.0:
+        return pts, flags
+    half = int(math.ceil(3.0 * width_m / SAMPLE_M))
+    kernel = np.exp(-0.5 * (np.arange(-half, half + 1) * SAMPLE_M / width_m) ** 2)
+    kernel /= kernel.sum()
+    padded = np.concatenate([np.repeat(pts[:1], half, axis=0), pts, np.repeat(pts[-1:], half, axis=0)])
+    # the ends extend straight (the route's first and last legs), so edge padding keeps them on their lines
+    first, last = pts[1] - pts[0], pts[-1] - pts[-2]
+    padded[:half] = pts[0] - first * np.arange(half, 0, -1)[:, None]
+    padded[-half:] = pts[-1] + last * np.arange(1, half + 1)[:, None]
+    out = np.stack([np.convolve(padded[:, 0], kernel, "valid"), np.convolve(padded[:, 1], kernel, "valid")], axis=1)
+    return out, flags
+
+
+class LegTracker:
+    """Each ship's active leg and along-track position on it, followed from the observation as the env moves them (it
+    moves a ship on past the perpendicular at its leg's end: the distance to the next waypoint jumps up).
+
+    The along-track position is exact within the observation's waypoint-distance saturation (the leg's length minus
+    that distance) and dead reckoned from the ground velocity along the track elsewhere. It starts from the gear's:
+    the episode's schedule starts at 0, so the first observed along-track error is the gear's along-track position,
+    and midships is (gear_aft + lever) cos(psi~) + gear_starboard sin(psi~) further on (psi~ the heading error; without
+    a towed gear, ``lever_m`` None, it starts at 0). A new leg takes the position over through earth axes."""
+
+    def __init__(self, track: Track, dt: float, waypoint_scale_m: float, lever_m: Optional[float] = None) -> None:
+        self.track, self.dt, self.waypoint_scale, self.lever = track, dt, waypoint_scale_m, lever_m
+        self.reset(0)
+
+    def reset(self, n: int) -> None:
+        self.leg = np.zeros(n, dtype=int)
+        self.along = np.zeros(n)
+        self._to_go = np.full(n, np.nan)
+        self._sog = np.full(n, np.nan)
+        self._e = np.zeros(n)
+        self.changed = np.zeros(n, dtype=bool)  # the last update moved the ship onto a new leg
+
+    def update(self, decoded: Mapping[str, np.ndarray]) -> None:
+        """Advance legs and along-track positions by one control interval (call once per ``act``)."""
+        to_go, sog = decoded["waypoint_distance"], decoded["sog_along_track"]
+        e = np.asarray(decoded["cross_track"], dtype=float)
+        col = self.track.column
+        started = np.isfinite(self._sog)
+        along = self.along + 0.5 * (sog + np.where(started, self._sog, sog)) * self.dt
+        self.changed = (np.isfinite(self._to_go) & (to_go > self._to_go + LEG_JUMP_M)
+                        & (self.leg < self.track.n_segments - 1))
+        if self.changed.any():  # the reckoned position on the old leg (last cross-track), in the new leg's frame
+            k = self.leg
+            north = col["start_n"][k] + along * np.cos(col["course"][k]) - self._e * np.sin(col["course"][k])
+            east = col["start_e"][k] + along * np.sin(col["course"][k]) + self._e * np.cos(col["course"][k])
+            nxt = np.minimum(k + 1, self.track.n_segments - 1)
+            moved = ((north - col["start_n"][nxt]) * np.cos(col["course"][nxt])
+                     + (east - col["start_e"][nxt]) * np.sin(col["course"][nxt]))
+            along = np.where(self.changed, moved, along)
+            self.leg = np.where(self.changed, nxt, self.leg)
+        self._to_go = np.asarray(to_go, dtype=float).copy()
+        self._e = e.copy()
+        if not started.all():
+            first = np.zeros_like(along)
+            if self.lever is not None and "gear_aft" in decoded:
+                he = decoded["heading_error"]
+                first = (decoded["along_track"] + (decoded["gear_aft"] + self.lever) * np.cos(he)
+                         + decoded["gear_starboard"] * np.sin(he))
+            along = np.where(started, along, first)
+        # the distance is exact inside its saturation; past the last waypoint it stays 0 (reckoning takes over)
+        past_end = (self.leg == self.track.n_segments - 1) & (to_go <= 1e-9) & (along > col["length"][self.leg])
+        inside = (to_go < 0.999 * self.waypoint_scale) & ~past_end
+        self.along = np.where(inside, col["length"][self.leg] - to_go, along)
+        self._sog = np.asarray(sog, dtype=float).copy()
+
+    def leg_pose(self, i: int) -> tuple[float, float, float]:
+        """Ship i's active leg: its start (north, east, m) and course (rad)."""
+        col, k = self.track.column, self.leg[i]
+        return float(col["start_n"][k]), float(col["start_e"][k]), float(col["course"][k])
+
+
+def to_frame(north, east, leg: tuple[float, float, float]):
+    """Earth (north, east) positions in a leg's track frame (x along from its start, y to starboard), m."""
+    c, s = math.cos(leg[2]), math.sin(leg[2])
+    dn, de = np.asarray(north) - leg[0], np.asarray(east) - leg[1]
+    return dn * c + de * s, de * c - dn * s
+
+
+@dataclass
+class GuideState:
+    """One call's result for every ship (arrays (n,)): ``steering_error`` e_P + delta + k e_g (m), ``path_error`` e_P
+    (m), ``shift`` delta + k e_g (m), ``path_s`` the projection's arc length (m), ``course`` the path's course there
+    (rad), ``preview_course`` the course from there to the point ``preview_m`` ahead (rad), earth ``north``, ``east``
+    (m) and ``heading`` (rad) of midships, ``gear_leg`` the gear's active leg, ``gear_error`` the gear's distance from
+    its wanted path (m, + to starboard of it)."""
+
+    steering_error: np.ndarray
+    path_error: np.ndarray
+    shift: np.ndarray
+    path_s: np.ndarray
+    course: np.ndarray
+    preview_course: np.ndarray
+    north: np.ndarray
+    east: np.ndarray
+    heading: np.ndarray
+    gear_leg: np.ndarray
+    gear_error: np.ndarray
+
+
+def nearest(path: Polyline, north: float, east: float) -> int:
+    """The index of the path's sample nearest to (north, east) (the first projection's hint)."""
+    return int(np.argmin(np.hypot(path.points[:, 0] - north, path.points[:, 1] - east)))
+
+
+class GearGuide:
+    """Per-ship state of the gear's path and its feedback, batched over ships (module docstring)."""
+
+    def __init__(self, spec: GearLineSpec, track: Track, dt: float, speed: float, lever_m: float,
+                 waypoint_scale_m: float) -> None:
+        """``track``: the env's track; ``dt``: the control interval (s); ``speed``: the trawling speed through the water
+        (m/s); ``lever_m``: the towing point's distance aft of midships (m); ``waypoint_scale_m``: the observation's
+        waypoint-distance saturation (m)."""
+        self.spec, self.track, self.dt, self.speed, self.lever = spec, track, dt, speed, lever_m
+        self.legs = LegTracker(track, dt, waypoint_scale_m, lever_m)
+        self.reset(0)
+
+    def reset(self, n: int) -> None:
+        """A new episode for ``n`` ships: the state of a fresh guide (engaging on the next call)."""
+        self.n = n
+        self.legs.reset(n)
+        self.delta = np.zeros(n)
+        self.rate = np.zeros(n)
+        self.last = np.zeros(n)
+        self.current = np.zeros((n, 2))
+        self.distance = np.zeros(n)
+        self.gear_leg = np.zeros(n, dtype=int)
+        self.paths: list[Optional[Polyline]] = [None] * n
+        self.gear_paths: list[Optional[Polyline]] = [None] * n
+        self.hint = np.zeros(n, dtype=int)
+        self.gear_hint = np.zeros(n, dtype=int)
+        self.age = np.zeros(n)
+        self.engaging = np.ones(n, dtype=bool)
+        self.last_state: Optional[GuideState] = None
+
+    def path(self, current: tuple[float, float], distance_m: float, speed: float) -> tuple[Polyline, Polyline]:
+        """The ship's path (midships) and its gear's for a towing point-gear distance ``distance_m`` (m), a current
+        (north, east, m/s) and the gear's speed through the water ``speed`` (m/s). The guide builds it at the trawling
+        speed, the speed the task asks for: built at the measured trawl speed (a slow gear trails further down-current)
+        the path moved the ship further across the current as the gear slowed, which slowed it more (BF 7 port beam
+        turn: 24 -> 73 m RMS)."""
+        radius = self.spec.turn_radius_over_distance * distance_m
+        extend = 2.0 * (distance_m + self.lever) + 500.0
+        gear, course, hold = gear_route(self.track.points, radius, extend, distance_m)
+        ship = smoothed(ship_route(gear, course, distance_m, self.lever, current, speed), hold, self.spec.smooth_m)
+        return Polyline.through(*ship), Polyline.through(gear, hold)
+
+    def update(self, m: Mapping[str, np.ndarray]) -> GuideState:
+        """The guide's state after one control interval, from the decoded observation ``m`` (call once per ``act``)."""
+        s, dt, n = self.spec, self.dt, self.n
+        self.legs.update(m)
+        col = self.track.column
+        chi = col["course"][self.legs.leg]
+        cc, cs = np.cos(chi), np.sin(chi)
+        along, e = self.legs.along, np.asarray(m["cross_track"], float)
+        north = col["start_n"][self.legs.leg] + along * cc - e * cs
+        east = col["start_e"][self.legs.leg] + along * cs + e * cc
+        psi = chi + np.asarray(m["heading_error"], float)
+        hc, hs = np.cos(psi), np.sin(psi)
+        # the current: ground velocity (GNSS, track axes) minus water velocity (log, body axes), earth axes
+        sa, sc = m["sog_along_track"], m["sog_cross_track"]
+        uw, vw = m["speed_through_water"], m["transverse_log"]
+        measured = np.stack([sa * cc - sc * cs - (uw * hc - vw * hs), sa * cs + sc * cc - (uw * hs + vw * hc)], axis=1)
+        distance = np.hypot(m["gear_aft"], m["gear_starboard"])
+        first = self.engaging
+        k = min(dt / s.current_time_constant_s, 1.0)
+        self.current = np.where(first[:, None], measured, self.current + k * (measured - self.current))
+        self.distance = np.where(first, distance, self.distance + k * (distance - self.distance))
+        # the gear's earth position and its leg (the env's rule: on past the perpendicular at the leg's end)
+        tow_n, tow_e = north - self.lever * hc, east - self.lever * hs
+        gear_n = tow_n - m["gear_aft"] * hc - m["gear_starboard"] * hs
+        gear_e = tow_e - m["gear_aft"] * hs + m["gear_starboard"] * hc
+        self.gear_leg = self.track.advance(self.gear_leg, gear_n, gear_e)
+        out = {key: np.zeros(n) for key in ("path_error", "path_s", "course", "preview_course", "gear_error")}
+        hold = np.zeros(n, dtype=bool)
+        self.age += dt
+        for i in range(n):
+            if self.paths[i] is None or self.age[i] >= s.rebuild_s:
+                self.paths[i], self.gear_paths[i] = self.path(tuple(self.current[i]), float(self.distance[i]),
+                                                               self.speed)
+                self.age[i] = 0.0
+                if first[i]:
+                    self.hint[i] = nearest(self.paths[i], north[i], east[i])
+                    self.gear_hint[i] = nearest(self.gear_paths[i], gear_n[i], gear_e[i])
+            p, g = self.paths[i], self.gear_paths[i]
+            k_i, s_i, e_i = p.project(float(north[i]), float(east[i]), int(self.hint[i]))
+            self.hint[i] = k_i
+            pn, pe, _ = p.at(np.array([s_i, s_i + s.preview_m]))
+            out["path_error"][i], out["path_s"][i], out["course"][i] = e_i, s_i, p.course[k_i]
+            out["preview_course"][i] = math.atan2(pe[1] - pe[0], pn[1] - pn[0]) if s.preview_m > 0 else p.course[k_i]
+            j_i, _, out["gear_error"][i] = g.project(float(gear_n[i]), float(gear_e[i]), int(self.gear_hint[i]))
+            self.gear_hint[i] = j_i
+            hold[i] = bool(p.hold[k_i] or g.hold[j_i])
+        # the feedback (module docstring): delta from where the gear is heading, held round the turns. The gear's error
+        # is its distance from its own wanted path (on a straight leg the env's gear cross-track; on an arc the arc's)
+        e_gear = out["gear_error"]
+        rate = (e_gear - self.last) / dt
+        self.rate = np.where(first, 0.0, self.rate + min(dt / s.rate_time_constant_s, 1.0) * (rate - self.rate))
+        self.last = e_gear.copy()
+        tau = self.distance / self.speed
+        measured_delta = e_gear + tau * self.rate - out["path_error"]
+        gain = min(dt / s.offset_time_constant_s, 1.0)
+        self.delta = np.where(hold, self.delta, self.delta + gain * (measured_delta - self.delta))
+        self.delta = np.where(first, e_gear - out["path_error"] - s.gain * e_gear, self.delta)
+        self.engaging = np.zeros(n, dtype=bool)
+        shift = self.delta + s.gain * e_gear
+        self.last_state = GuideState(out["path_error"] + shift, out["path_error"], shift, out["path_s"], out["course"],
+                                     out["preview_course"], north, east, psi, self.gear_leg.copy(), e_gear)
+        return self.last_state
+
+
+__all__ = ["GearGuide", "GearLineSpec", "GuideState", "LegTracker", "Polyline", "gear_route", "ship_route", "to_frame"]
