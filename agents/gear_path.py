@@ -59,7 +59,9 @@ from ship.configbase import Frozen
 LEG_JUMP_M = 50.0  # m: a rise of the waypoint distance by more than this is a new leg
 SAMPLE_M = 5.0  # m between the gear path's samples on its straight parts
 ARC_STEP_RAD = math.radians(1.0)  # the gear path's samples on an arc
-SEARCH_BACK, SEARCH_AHEAD = 20, 400  # samples a ship's projection may move per call (it moves a few)
+SEARCH_BACK, SEARCH_AHEAD = 10, 30  # samples a ship's projection may move per call (it moves a few)
+REBUILD_CURRENT_MS, REBUILD_DISTANCE_M = 0.01, 2.0  # a path is rebuilt when its current or distance moved this much
+ROUTE_DISTANCE_M = 10.0  # gear routes are kept per this step of the towing point-gear distance
 
 
 class GearLineSpec(Frozen):
@@ -106,26 +108,24 @@ class Polyline:
         (north, east) among the segments near ``hint`` (the previous call's index)."""
         lo = max(hint - SEARCH_BACK, 0)
         hi = min(hint + SEARCH_AHEAD, len(self.s) - 1)
-        a, b = self.points[lo:hi], self.points[lo + 1:hi + 1]
-        ab = b - a
-        length2 = np.maximum((ab**2).sum(axis=1), 1e-12)
-        rel = np.array([north, east]) - a
-        t = np.clip((rel * ab).sum(axis=1) / length2, 0.0, 1.0)
-        foot = a + t[:, None] * ab
-        dist2 = ((np.array([north, east]) - foot) ** 2).sum(axis=1)
-        j = int(np.argmin(dist2))
+        an, ae = self.points[lo:hi, 0], self.points[lo:hi, 1]
+        dn, de = self.points[lo + 1:hi + 1, 0] - an, self.points[lo + 1:hi + 1, 1] - ae
+        length2 = np.maximum(dn * dn + de * de, 1e-12)
+        rn, re = north - an, east - ae
+        t = np.clip((rn * dn + re * de) / length2, 0.0, 1.0)
+        fn, fe = rn - t * dn, re - t * de
+        j = int(np.argmin(fn * fn + fe * fe))
         k = lo + j
         c, sn = math.cos(self.course[k]), math.sin(self.course[k])
-        dn, de = north - self.points[k, 0], east - self.points[k, 1]
-        return k, float(self.s[k] + t[j] * math.sqrt(length2[j])), de * c - dn * sn
+        return k, float(self.s[k] + t[j] * math.sqrt(length2[j])), float(re[j] * c - rn[j] * sn)
 
     def at(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(north, east, course) at arc lengths ``s`` (m; clamped to the path), interpolated along its segments."""
-        s = np.clip(np.asarray(s, dtype=float), self.s[0], self.s[-1])
-        k = np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, len(self.s) - 2)
+        s = np.minimum(np.maximum(np.asarray(s, dtype=float), self.s[0]), self.s[-1])
+        k = np.minimum(np.maximum(np.searchsorted(self.s, s, side="right") - 1, 0), len(self.s) - 2)
         f = (s - self.s[k]) / np.maximum(self.s[k + 1] - self.s[k], 1e-12)
-        p = self.points[k] + f[..., None] * (self.points[k + 1] - self.points[k])
-        return p[..., 0], p[..., 1], self.course[k]
+        a, b = self.points[k], self.points[k + 1]
+        return a[..., 0] + f * (b[..., 0] - a[..., 0]), a[..., 1] + f * (b[..., 1] - a[..., 1]), self.course[k]
 
 
 def gear_route(points: np.ndarray, radius_m: float, extend_m: float, hold_after_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -334,6 +334,7 @@ class GearGuide:
         waypoint-distance saturation (m)."""
         self.spec, self.track, self.dt, self.speed, self.lever = spec, track, dt, speed, lever_m
         self.legs = LegTracker(track, dt, waypoint_scale_m, lever_m)
+        self._routes: dict = {}
         self.reset(0)
 
     def reset(self, n: int) -> None:
@@ -351,6 +352,7 @@ class GearGuide:
         self.hint = np.zeros(n, dtype=int)
         self.gear_hint = np.zeros(n, dtype=int)
         self.age = np.zeros(n)
+        self.built = np.zeros((n, 3))  # the current (north, east) and distance each ship's path was built for
         self.engaging = np.ones(n, dtype=bool)
         self.last_state: Optional[GuideState] = None
 
@@ -360,9 +362,12 @@ class GearGuide:
         speed, the speed the task asks for: built at the measured trawl speed (a slow gear trails further down-current)
         the path moved the ship further across the current as the gear slowed, which slowed it more (BF 7 port beam
         turn: 24 -> 73 m RMS)."""
-        radius = self.spec.turn_radius_over_distance * distance_m
-        extend = 2.0 * (distance_m + self.lever) + 500.0
-        gear, course, hold = gear_route(self.track.points, radius, extend, distance_m)
+        key = round(distance_m / ROUTE_DISTANCE_M)
+        if key not in self._routes:  # the gear's route for this distance (the track's, the same for every ship)
+            d = key * ROUTE_DISTANCE_M
+            self._routes[key] = gear_route(self.track.points, self.spec.turn_radius_over_distance * d,
+                                           2.0 * (d + self.lever) + 500.0, d)
+        gear, course, hold = self._routes[key]
         ship = smoothed(ship_route(gear, course, distance_m, self.lever, current, speed), hold, self.spec.smooth_m)
         return Polyline.through(*ship), Polyline.through(gear, hold)
 
@@ -396,13 +401,18 @@ class GearGuide:
         hold = np.zeros(n, dtype=bool)
         self.age += dt
         for i in range(n):
-            if self.paths[i] is None or self.age[i] >= s.rebuild_s:
+            stale = self.age[i] >= s.rebuild_s and (
+                np.hypot(*(self.current[i] - self.built[i, :2])) > REBUILD_CURRENT_MS
+                or abs(self.distance[i] - self.built[i, 2]) > REBUILD_DISTANCE_M)
+            if self.paths[i] is None or stale:
                 self.paths[i], self.gear_paths[i] = self.path(tuple(self.current[i]), float(self.distance[i]),
                                                                self.speed)
+                self.built[i] = (*self.current[i], self.distance[i])
                 self.age[i] = 0.0
-                if first[i]:
-                    self.hint[i] = nearest(self.paths[i], north[i], east[i])
-                    self.gear_hint[i] = nearest(self.gear_paths[i], gear_n[i], gear_e[i])
+                self.hint[i] = nearest(self.paths[i], north[i], east[i])
+                self.gear_hint[i] = nearest(self.gear_paths[i], gear_n[i], gear_e[i])
+            elif self.age[i] >= s.rebuild_s:
+                self.age[i] = 0.0
             p, g = self.paths[i], self.gear_paths[i]
             k_i, s_i, e_i = p.project(float(north[i]), float(east[i]), int(self.hint[i]))
             self.hint[i] = k_i

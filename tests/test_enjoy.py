@@ -215,7 +215,7 @@ def test_the_mpc_plan_in_earth_coordinates_on_any_leg(mpc_on_a_dogleg, monkeypat
     x, y = np.linspace(100.0, 160.0, 13), np.linspace(-3.0, 3.0, 13)
     plan = {"x": x, "y": y, "gear_x": x - 500.0, "gear_y": y + 2.0}
     monkeypatch.setattr(controller.ships[0], "planned_positions", lambda: plan)
-    controller._leg[0] = 1
+    controller.legs.leg[0] = 1
     track = venv.core.track
     for anchor, slide in ((None, 0.0), (40.0, 40.0 - 100.0)):
         if anchor is None:
