@@ -86,6 +86,7 @@ def run(config: str = "mpc", episodes: int = 4, steps: int = 300, seed: int = 0)
         "horizon_s": cfg.horizon_s,
         "intervals": cfg.intervals,
         "interval_s": cfg.interval_s,
+        "interval_lengths_s": [round(t, 6) for t in cfg.interval_lengths],
         "control_interval_s": ctx.dt,
         "cold_start_s_median": float(np.median(cold)),
         "build_s": build_s,

@@ -147,7 +147,7 @@ class MPCController(Controller):
         turn = leg[2] - st.course[i]  # leg frame -> the path's frame
         sa, sc = float(decoded["sog_along_track"][i]), float(decoded["sog_cross_track"][i])
         speed = max(sa * math.cos(turn) - sc * math.sin(turn), 0.3 * self.context.speed)
-        s = st.path_s[i] + speed * grid.interval_s * np.arange(grid.intervals + 1)
+        s = st.path_s[i] + speed * grid.node_times
         north, east, course = self.guide.paths[i].at(s)
         x, y = to_frame(north, east, leg)
         col, g = self.context.track.column, st.gear_leg[i]
@@ -184,7 +184,7 @@ class MPCController(Controller):
     def predicted_paths(self, north_m: Optional[np.ndarray] = None,
                         east_m: Optional[np.ndarray] = None) -> dict[str, np.ndarray]:
         """Every ship's last plan in earth coordinates, per-ship arrays (n, K + 1) over the plan's K + 1 nodes (the
-        first now, then one every MPC ``interval_s``): ``ship_north_m``, ``ship_east_m`` (midships) and ``gear_north_m``,
+        first now, then at the MPC grid's node times): ``ship_north_m``, ``ship_east_m`` (midships) and ``gear_north_m``,
         ``gear_east_m`` (the gear; NaN when the prediction tows none), and ``time_s`` (K + 1,), each node's time from
         now; a ship without a plan yet (before its first ``act``) has NaN rows.
 
@@ -209,7 +209,7 @@ class MPCController(Controller):
             out["ship_north_m"][i], out["ship_east_m"][i] = track_to_earth(plan["x"] + slide, plan["y"], leg)
             if "gear_x" in plan:
                 out["gear_north_m"][i], out["gear_east_m"][i] = track_to_earth(plan["gear_x"] + slide, plan["gear_y"], leg)
-        out["time_s"] = np.arange(nodes) * grid.interval_s
+        out["time_s"] = grid.node_times.copy()
         return out
 
     def record(self, ship: int = 0) -> "MpcRecord":

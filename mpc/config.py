@@ -15,6 +15,7 @@ import math
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional, Union
 
+import numpy as np
 from pydantic import Field
 
 from ship.configbase import ConfigError, Frozen, available, merge_over, parse_mapping, raw_config
@@ -197,6 +198,7 @@ class MpcConfig(Frozen):
     description: str = ""
     horizon_s: Positive = 60.0
     intervals: Annotated[int, Field(ge=1, le=200)] = 12
+    first_interval_s: Optional[Positive] = None
     prediction: PredictionSpec = PredictionSpec()
     weights: Weights = Weights()
     scales: Scales = Scales()
@@ -206,14 +208,32 @@ class MpcConfig(Frozen):
     solver: SolverSpec = SolverSpec()
 
     @property
-    def interval_s(self) -> float:
-        """Length of one shooting interval, s."""
-        return self.horizon_s / self.intervals
+    def interval_lengths(self) -> tuple[float, ...]:
+        """The shooting intervals' lengths (s), near first: ``intervals`` equal ones over ``horizon_s``, or with
+        ``first_interval_s`` a geometric series from it (fine near, where the plan is applied, coarse far, where it
+        only has to see the gear's answer) summing to ``horizon_s``."""
+        n, total = self.intervals, self.horizon_s
+        first = self.first_interval_s
+        if first is None or n == 1 or abs(first * n - total) < 1e-9:
+            return (total / n,) * n
+        lo, hi = 1.0, 2.0
+        while first * (hi**n - 1.0) / (hi - 1.0) < total:
+            hi *= 2.0
+        for _ in range(200):  # bisection on the ratio g: first (g^n - 1) / (g - 1) = total
+            g = 0.5 * (lo + hi)
+            lo, hi = (g, hi) if first * (g**n - 1.0) / (g - 1.0) < total else (lo, g)
+        lengths = first * (0.5 * (lo + hi)) ** np.arange(n)
+        return tuple(float(v) for v in lengths * (total / lengths.sum()))
 
     @property
-    def rk4_steps(self) -> int:
-        """RK4 steps per shooting interval."""
-        return max(1, math.ceil(self.interval_s / self.prediction.rk4_step_s - 1e-9))
+    def interval_s(self) -> float:
+        """Length of the first shooting interval, s (of every one on a uniform grid)."""
+        return self.interval_lengths[0]
+
+    @property
+    def rk4_steps(self) -> tuple[int, ...]:
+        """RK4 steps of each shooting interval: its length over ``prediction.rk4_step_s``, rounded up."""
+        return tuple(max(1, math.ceil(t / self.prediction.rk4_step_s - 1e-9)) for t in self.interval_lengths)
 
 
 def load_mpc_config(source: Union[str, Path, dict, MpcConfig, None] = None, **overrides: Any) -> MpcConfig:
@@ -223,9 +243,12 @@ def load_mpc_config(source: Union[str, Path, dict, MpcConfig, None] = None, **ov
         data = merge_over(data, overrides)
         label = f"{label} with overrides {sorted(overrides)}"
     config = parse_mapping(MpcConfig, data, label, "mpc")
+    if config.first_interval_s is not None and config.first_interval_s * config.intervals > config.horizon_s + 1e-9:
+        raise ConfigError(f"{label}: key 'first_interval_s': {config.first_interval_s:g} s x {config.intervals} intervals is "
+                          f"more than the horizon_s {config.horizon_s:g} s (the intervals grow from the first)")
     if config.prediction.rk4_step_s > config.interval_s + 1e-12:
         raise ConfigError(f"{label}: key 'prediction.rk4_step_s': {config.prediction.rk4_step_s:g} s is longer than a shooting "
-                          f"interval (horizon_s / intervals = {config.interval_s:g} s)")
+                          f"interval (the first is {config.interval_s:g} s)")
     return config
 
 

@@ -34,7 +34,7 @@ from ship.model import ShipModel
 
 from .config import MpcConfig
 from .observer import DisturbanceObserver, ObserverFunctions
-from .planner import ActuatorBounds, Planner, PlannerCounters, constraint_upper_bounds, cost_parameters, slack_penalties
+from .planner import ActuatorBounds, Planner, PlannerCounters, constraint_upper_bounds, node_cost_parameters, slack_penalties
 from .prediction import Prediction
 from .qp import QpResult
 from .record import PATHS, MpcRecord, PlanMetrics, RecordLayout, plan_terms, status_name
@@ -68,7 +68,7 @@ class MpcBuild:
         started = time.perf_counter()
         self.model, self.config, self.dt = model, config, dt
         self.pred = Prediction(model, config.prediction)
-        self.grid = Grid(config.intervals, config.interval_s, config.rk4_steps)
+        self.grid = Grid.of(config)
         self.shooting = ShootingFunction(self.pred, self.grid)
         self.observer_functions = ObserverFunctions(self.pred, dt, config.observer.rk4_step_s)
         self.build_s = time.perf_counter() - started
@@ -84,7 +84,7 @@ _BUILDS: dict = {}
 
 def build_for(model: ShipModel, config: MpcConfig, dt: float) -> MpcBuild:
     """The shared build of a vessel model and config (one per process and grid; the C is cached on disk)."""
-    key = (model.cfg.model_dump_json(), model.options, config.prediction, config.intervals, config.interval_s,
+    key = (model.cfg.model_dump_json(), model.options, config.prediction, config.interval_lengths,
            config.rk4_steps, config.observer.rk4_step_s, dt)
     if key not in _BUILDS:
         _BUILDS[key] = MpcBuild(model, config, dt)
@@ -158,7 +158,7 @@ class ShipMpc:
 
     def _record_layout(self) -> RecordLayout:
         c = self.config.constraints
-        return RecordLayout(nodes=self.build.grid.intervals + 1, interval_s=self.build.grid.interval_s, dt=self.limits.dt,
+        return RecordLayout(node_times=tuple(self.build.grid.node_times), dt=self.limits.dt,
                             torque_limit=1.0 - c.torque_margin if c.torque else math.inf, power_limit=self._power_limit())
 
     # ------------------------------------------------------------------ references
@@ -200,7 +200,7 @@ class ShipMpc:
                 "gear_lead_s": lead, "corridor_gear": float(has_gear), "trawl_speed_task": float(self.limits.trawl_speed),
                 "scale_rpm": 0.5 * (self.limits.rpm_high - self.limits.rpm_low), "corridor_limit": c.corridor_fraction * self.limits.corridor,
                 "torque_limit": 1.0 - c.torque_margin,
-                **({"w_heading": math.sqrt(self.config.gear.heading_weight * self.build.grid.interval_s)}
+                **({"w_heading": math.sqrt(self.config.gear.heading_weight)}  # per second (node_cost_parameters)
                    if line_mode else {}),
                 "heading_limit": max(math.radians(c.heading_max_deg), abs(heading) + math.radians(c.heading_margin_deg)),
                 "power_limit": self._power_limit()}
@@ -295,9 +295,8 @@ class ShipMpc:
         refs = self.references(x, env, p, line_m)
         if gear_leg is not None:
             refs.update(zip(GEAR_LEG_PARAMETERS, gear_leg))
-        c = cost_parameters(self.config, self.build.grid.interval_s, refs)
-        if path is not None:  # a row per node: the path's point and course there
-            c = np.tile(c, (self.build.grid.intervals + 1, 1))
+        c = node_cost_parameters(self.config, self.build.grid.lengths, refs)  # a row per node
+        if path is not None:  # the path's point and course at each node
             c[:, [COST_PARAMETERS.index(n) for n in PATH_PARAMETERS]] = path
         note = self._note
         note.c = c
@@ -432,7 +431,7 @@ class ShipMpc:
         self.record.append(sample, plan, status_name(res.status) if res is not None else note.status)
 
     def planned_positions(self) -> Optional[dict[str, np.ndarray]]:
-        """The present plan's positions at its nodes (``intervals`` + 1, ``interval_s`` apart, the first now), in the
+        """The present plan's positions at its nodes (``intervals`` + 1 at the grid's node times, the first now), in the
         active leg's track frame (m, x along from the leg's start, y to starboard): ``x``, ``y`` of midships and, when
         the prediction tows a gear, ``gear_x``, ``gear_y``; None before the first sample of an episode. After a sample
         it is the plan whose first inputs were applied (the shifted previous plan after a fallback). Copies."""

@@ -28,7 +28,7 @@ class IpoptProblem:
         self.x_scale, self.u_scale = xs, us
         x, u, p = pred.symbols()
         c = ca.SX.sym("c", planner.sh.n_cost)
-        F = pred.interval_function(grid.interval_s, grid.rk4_steps)
+        F = {kind: pred.interval_function(*kind, name=f"mpc_interval{j}") for j, kind in enumerate(grid.kinds())}
         stage_r = ca.Function("r", [x, u, p, c], [residual_expressions(pred, x, u, p, c)])
         term_r = ca.Function("rN", [x, p, c], [residual_expressions(pred, x, u, p, c, with_inputs=False)])
         cons = ca.Function("g", [x, p, c], [constraint_expressions(pred, x, p, c)])
@@ -39,7 +39,7 @@ class IpoptProblem:
         P, C = ca.MX.sym("p", pred.np), ca.MX.sym("c", planner.sh.n_cost, N + 1)  # a column per node
         X = Xs * ca.repmat(ca.DM(xs), 1, N + 1)
         U = Us * ca.repmat(ca.DM(us), 1, N)
-        Fm = F.map(N)(X[:, :N], U, P)
+        Fm = ca.horzcat(*[F[kind](X[:, k], U[:, k], P) for k, kind in enumerate(zip(grid.lengths, grid.steps))])
         r = stage_r.map(N)(X[:, :N], U, P, C[:, :N])
         rN = term_r(X[:, N], P, C[:, N]) * planner.terminal_factor
         g = cons.map(N)(X[:, 1:], P, C[:, 1:]) - ca.mtimes(ca.DM(E), Ss)

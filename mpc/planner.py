@@ -59,7 +59,7 @@ class Planner:
         x_scale, u_scale = self.pred.step_scales()
         self.qp = GaussNewtonQp(shooting, slack_penalties(config), c.penalty_quadratic, config.solver.qp_max_iter,
                                 x_scale, u_scale, config.solver.proximal_weight)
-        self.terminal_factor = math.sqrt(config.weights.terminal / self.grid.interval_s)
+        self.terminal_factor = math.sqrt(config.weights.terminal / self.grid.lengths[-1])  # the last node's row weighs its interval
         self.X: np.ndarray | None = None
         self.U: np.ndarray | None = None
         self.S: np.ndarray | None = None
@@ -78,8 +78,8 @@ class Planner:
         self.last_outcome = ""  # of the last ``iterate``: "accepted", "failed" or "timeout"
         self.input_span = np.maximum(bounds.input_upper - bounds.input_lower, 1e-9)  # each input's range: a step's unit
         if self.pred.has_thruster:
-            h = self.grid.interval_s / self.grid.rk4_steps
-            self._lag_factor = rk4_lag_factor(h, self.pred.model.thruster.time_constant, self.grid.rk4_steps)
+            tau = self.pred.model.thruster.time_constant
+            self._lag_factor = [rk4_lag_factor(t / m, tau, m) for t, m in zip(self.grid.lengths, self.grid.steps)]
         self.last_solve_s = 0.0
 
     # ------------------------------------------------------------------ plan handling
@@ -104,10 +104,11 @@ class Planner:
         if self.X is None:
             return
         self.age += dt
-        N, T = self.grid.intervals, self.grid.interval_s
-        t = np.arange(N + 1) * T + self.age
-        k = np.minimum(np.floor(t / T + 1e-9).astype(int), N)
-        a = np.clip(t / T - k, 0.0, 1.0)[:, None]
+        N, times = self.grid.intervals, self.grid.node_times
+        t = times + self.age
+        k = np.minimum(np.searchsorted(times, t + 1e-9, side="right") - 1, N)
+        length = np.asarray(self.grid.lengths + (self.grid.lengths[-1],))
+        a = np.clip((t - times[k]) / length[k], 0.0, 1.0)[:, None]
         nxt = np.minimum(k + 1, N)
         self.X = (1.0 - a) * self.plan_X[k] + a * self.plan_X[nxt]
         self.U = self.plan_U[np.minimum(k[:N], N - 1)].copy()
@@ -115,7 +116,7 @@ class Planner:
     def consistent_actuators(self, x_measured: np.ndarray) -> None:
         """Re-integrate the actuator nodes from the measured actuators under the planned inputs, clipping the rates
         (and the thrust command) so every node stays inside the actuator bounds. (Python floats: a dozen nodes.)"""
-        ix, iu, T, N = self.pred.ix, self.pred.iu, self.grid.interval_s, self.grid.intervals
+        ix, iu, N, lengths = self.pred.ix, self.pred.iu, self.grid.intervals, self.grid.lengths
         b = self.bounds
         self.U = np.clip(self.U, b.input_lower, b.input_upper)
         for name, rate in (("delta", "delta_rate"), ("n_ref", "n_ref_rate"), ("azimuth", "azimuth_rate")):
@@ -127,17 +128,16 @@ class Planner:
             rates = self.U[:, j].tolist()
             nodes = [value]
             for k in range(N):
-                target = min(max(value + T * rates[k], lo), hi)
-                rates[k] = (target - value) / T
+                target = min(max(value + lengths[k] * rates[k], lo), hi)
+                rates[k] = (target - value) / lengths[k]
                 value = target
                 nodes.append(value)
             self.U[:, j] = rates
             self.X[:, i] = nodes
         if "thrust" in ix:
-            phi = self._lag_factor
             value = float(x_measured[ix["thrust"]])
             nodes = [value]
-            for cmd in self.U[:, iu["thrust_cmd"]].tolist():
+            for cmd, phi in zip(self.U[:, iu["thrust_cmd"]].tolist(), self._lag_factor):
                 value = cmd + (value - cmd) * phi
                 nodes.append(value)
             self.X[:, ix["thrust"]] = nodes
@@ -251,6 +251,17 @@ def constraint_upper_bounds(config: MpcConfig) -> np.ndarray:
     if not config.constraints.torque:
         up[CONSTRAINTS.index("torque")] = INF
     return up
+
+
+def node_cost_parameters(config: MpcConfig, lengths: tuple[float, ...], refs: dict) -> np.ndarray:
+    """The cost parameters of every node, (len(lengths) + 1, len(COST_PARAMETERS)): ``cost_parameters`` with each
+    node's residual weights for its interval's length (the last node's for the last interval's, which the terminal
+    factor then scales to ``weights.terminal`` seconds)."""
+    row = cost_parameters(config, 1.0, refs)
+    C = np.tile(row, (len(lengths) + 1, 1))
+    weights = [i for i, n in enumerate(COST_PARAMETERS) if n.startswith("w_")]
+    C[:, weights] *= np.sqrt(np.asarray(lengths + (lengths[-1],)))[:, None]
+    return C
 
 
 def cost_parameters(config: MpcConfig, interval_s: float, refs: dict) -> np.ndarray:

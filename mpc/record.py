@@ -39,7 +39,7 @@ sample_s, sample_cpu_s     (n,)       the whole sample's wall and thread-CPU tim
 =========================  =========  ==========================================================================
 
 A sample without a plan to evaluate (an error before its references) has NaN in the fields from ``cost`` on. The nodes
-are ``node_time_s`` = 0, interval_s, ..., K interval_s from the sample. The plan's path over the ground in
+are at ``node_time_s`` (0 and the grid's interval ends) from the sample. The plan's path over the ground in
 earth coordinates, for plotting over a chart, is agents.mpc_controller.MPCController.predicted_paths (the last plan
 of every ship); ``cross_track_m`` here keeps every sample's. ``to_csv(path)`` writes the stored columns (one per
 horizon node: ``engine_load_ratio_0`` ...), ``read_csv(path)`` reads them back to the same arrays, ``plot(path)``
@@ -96,7 +96,7 @@ def status_name(status: str) -> str:
 
 def plan_terms(terminal_factor: float, penalty: np.ndarray, penalty_quadratic: float,
                input_span: np.ndarray) -> np.ndarray:
-    """The config-side inputs of PlanMetrics (one ship's): the terminal residuals' factor sqrt(terminal / interval_s),
+    """The config-side inputs of PlanMetrics (one ship's): the terminal residuals' factor sqrt(terminal / the last interval),
     the slacks' quadratic weight, the L1 penalty per SLACKS group (mpc.nlp's objective) and each input's bound range
     (the step's unit, Planner.step_size)."""
     return np.concatenate([[terminal_factor, penalty_quadratic], np.asarray(penalty, dtype=float),
@@ -185,15 +185,18 @@ def _group_max(G: ca.SX, slack: str) -> ca.SX:
 
 @dataclass(frozen=True)
 class RecordLayout:
-    """What a record's rows mean: ``nodes`` = K + 1 horizon nodes ``interval_s`` (s) apart, the control interval ``dt``
-    (s), the planned limits ``torque_limit`` (engine load / Q_rated; inf when the torque is unconstrained) and
-    ``power_limit`` (thruster power / rated)."""
+    """What a record's rows mean: K + 1 horizon nodes at ``node_times`` (s from the sample; mpc.shooting.Grid), the
+    control interval ``dt`` (s), the planned limits ``torque_limit`` (engine load / Q_rated; inf when the torque is
+    unconstrained) and ``power_limit`` (thruster power / rated)."""
 
-    nodes: int
-    interval_s: float
+    node_times: tuple[float, ...]
     dt: float
     torque_limit: float
     power_limit: float
+
+    @property
+    def nodes(self) -> int:
+        return len(self.node_times)
 
     @property
     def columns(self) -> dict[str, slice]:
@@ -226,7 +229,7 @@ class MpcRecord:
     @property
     def node_time_s(self) -> np.ndarray:
         """The horizon nodes' times from the sample (s), (K + 1,)."""
-        return np.arange(self.layout.nodes) * self.layout.interval_s
+        return np.asarray(self.layout.node_times, dtype=float)
 
     def append(self, sample: Sequence[float], plan: Optional[np.ndarray], status: str) -> None:
         """One sample's row: ``sample`` the SAMPLE fields (in that order), ``plan`` PlanMetrics' part (None: no plan to

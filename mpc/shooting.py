@@ -69,15 +69,40 @@ COST_PARAMETERS = (tuple(f"w_{n}" for n in STATE_RESIDUALS + INPUT_RESIDUALS)
 
 @dataclass(frozen=True)
 class Grid:
-    """The horizon's shooting grid: ``intervals`` intervals of ``interval_s`` s, each ``rk4_steps`` RK4 steps."""
+    """The horizon's shooting grid: intervals of ``lengths`` (s, near first), each of its ``steps`` RK4 steps."""
 
-    intervals: int
-    interval_s: float
-    rk4_steps: int
+    lengths: tuple[float, ...]
+    steps: tuple[int, ...]
+
+    @classmethod
+    def of(cls, config) -> "Grid":
+        """The grid of an MPC config (mpc.config.MpcConfig.interval_lengths, rk4_steps)."""
+        return cls(tuple(config.interval_lengths), tuple(config.rk4_steps))
+
+    @property
+    def intervals(self) -> int:
+        return len(self.lengths)
 
     @property
     def horizon_s(self) -> float:
-        return self.intervals * self.interval_s
+        return float(sum(self.lengths))
+
+    @property
+    def node_times(self) -> np.ndarray:
+        """Each node's time from the first (s), (intervals + 1,)."""
+        return np.concatenate([[0.0], np.cumsum(self.lengths)])
+
+    def kinds(self) -> list[tuple[float, int]]:
+        """The distinct (length, steps) of the intervals, in order of first use (one compiled stage each)."""
+        return list(dict.fromkeys(zip(self.lengths, self.steps)))
+
+    def tag(self) -> str:
+        """A short name of the grid for file names."""
+        if len(set(self.lengths)) == 1:
+            return f"N{self.intervals}_dt{self.lengths[0]:g}_M{self.steps[0]}"
+        import hashlib
+        digest = hashlib.sha256(repr((self.lengths, self.steps)).encode()).hexdigest()[:8]
+        return f"N{self.intervals}_T{self.horizon_s:g}_{digest}"
 
 
 def residual_expressions(pred: Prediction, x, u, p, c, with_inputs: bool = True) -> ca.SX:
@@ -175,48 +200,49 @@ class ShootingFunction:
         nc = len(COST_PARAMETERS)
         x, u, p = pred.symbols()
         c = ca.SX.sym("c", nc)
-        h = grid.interval_s / grid.rk4_steps
+        h = ca.SX.sym("h")  # the RK4 step, an argument: one generated step serves every interval length
         xn = pred.rk4_step(x, u, p, h)
-        jstep = ca.Function("mpc_rk4_jac", [x, u, p], [xn, ca.jacobian(xn, x), ca.jacobian(xn, u)], {"cse": True})
+        jstep = ca.Function("mpc_rk4_jac", [x, u, p, h], [xn, ca.jacobian(xn, x), ca.jacobian(xn, u)], {"cse": True})
         r = residual_expressions(pred, x, u, p, c)
         r_x = residual_expressions(pred, x, u, p, c, with_inputs=False)
         g = constraint_expressions(pred, x, p, c)
         node = ca.Function("mpc_node", [x, u, p, c], [r, ca.jacobian(r, x), ca.jacobian(r, u), g, ca.jacobian(g, x)])
         terminal = ca.Function("mpc_terminal", [x, p, c], [r_x, ca.jacobian(r_x, x), g, ca.jacobian(g, x)])
-        # one interval: chain the RK4 steps and their Jacobians
+        # one interval of each distinct length: chain its RK4 steps and their Jacobians
         xk, uk, pk, ck = ca.MX.sym("x", nx), ca.MX.sym("u", nu), ca.MX.sym("p", npar), ca.MX.sym("c", nc)
-        xs, A, B = xk, ca.MX.eye(nx), ca.MX(nx, nu)
-        for _ in range(grid.rk4_steps):
-            xs, jx, ju = jstep(xs, uk, pk)
-            A = ca.mtimes(jx, A)
-            B = ca.mtimes(jx, B) + ju
         rk, jrx, jru, gk, jgk = node(xk, uk, pk, ck)
-        stage = ca.Function("mpc_stage", [xk, uk, pk, ck], [xs, A, B, rk, jrx, jru, gk, jgk])
-        stages = stage.map(N, "serial")
+        step = ca.Function("mpc_rk4", [x, u, p, h], [xn])
+        stage, interval = {}, {}
+        for j, (length, steps) in enumerate(grid.kinds()):
+            xs, A, B, xe = xk, ca.MX.eye(nx), ca.MX(nx, nu), xk
+            for _ in range(steps):
+                xs, jx, ju = jstep(xs, uk, pk, length / steps)
+                A = ca.mtimes(jx, A)
+                B = ca.mtimes(jx, B) + ju
+                xe = step(xe, uk, pk, length / steps)
+            stage[length, steps] = ca.Function(f"mpc_stage{j}", [xk, uk, pk, ck], [xs, A, B, rk, jrx, jru, gk, jgk])
+            interval[length, steps] = ca.Function(f"mpc_interval{j}", [xk, uk, pk], [xe])
         Xin, Uin, Pin = ca.MX.sym("X", nx * (N + 1)), ca.MX.sym("U", nu * N), ca.MX.sym("P", npar + nc * (N + 1))
         Xm = ca.reshape(Xin, nx, N + 1)
         Um = ca.reshape(Uin, nu, N)
         pm, cm = Pin[:npar], ca.reshape(Pin[npar:], nc, N + 1)  # a column of cost parameters per node
-        outs = stages(Xm[:, :N], Um, pm, cm[:, :N])
+        kinds = list(zip(grid.lengths, grid.steps))
+        calls = [stage[kinds[k]](Xm[:, k], Um[:, k], pm, cm[:, k]) for k in range(N)]
+        outs = [ca.horzcat(*[call[o] for call in calls]) for o in range(8)]
         rN, jrN, gN, jgN = terminal(Xm[:, N], pm, cm[:, N])
-        flat = [ca.vec(ca.densify(o)) for o in list(outs) + [rN, jrN, gN, jgN]]  # dense: the C writes every entry
+        flat = [ca.vec(ca.densify(o)) for o in outs + [rN, jrN, gN, jgN]]  # dense: the C writes every entry
         self.symbolic = ca.Function(name, [Xin, Uin, Pin], [ca.vertcat(*flat)])
         # the rollout: nodes from x_0 and the inputs (an initial guess consistent with the dynamics)
-        step = ca.Function("mpc_rk4", [x, u, p], [xn])
-        xe = xk
-        for _ in range(grid.rk4_steps):
-            xe = step(xe, uk, pk)
-        interval = ca.Function("mpc_interval", [xk, uk, pk], [xe])
-        chain = interval.mapaccum("mpc_chain", N, [0], [0])
         x0_in = ca.MX.sym("x0", nx)
-        rolled = chain(x0_in, Um, ca.repmat(pm, 1, N))
-        self.rollout_symbolic = ca.Function(f"{name}_rollout", [x0_in, Uin, Pin],
-                                            [ca.vertcat(x0_in, ca.vec(rolled))])
+        nodes = [x0_in]
+        for k in range(N):
+            nodes.append(interval[kinds[k]](nodes[-1], Um[:, k], pm))
+        self.rollout_symbolic = ca.Function(f"{name}_rollout", [x0_in, Uin, Pin], [ca.vertcat(*nodes)])
         self.sizes = [("F", (nx, N)), ("A", (nx, nx * N)), ("B", (nx, nu * N)), ("r", (self.nr, N)),
                       ("Jr_x", (self.nr, nx * N)), ("Jr_u", (self.nr, nu * N)), ("g", (self.ng, N)), ("G", (self.ng, nx * N)),
                       ("r_N", (self.nr_x, 1)), ("Jr_N", (self.nr_x, nx)), ("g_N", (self.ng, 1)), ("G_N", (self.ng, nx))]
-        stem = cache_stem("trawlgym_mpc", pred.model.cfg.name, pred.model.options.tag, f"N{N}", f"dt{grid.interval_s:g}",
-                          f"M{grid.rk4_steps}", f"s{pred.spec.sharpness:g}", f"b{pred.spec.blend:g}")
+        stem = cache_stem("trawlgym_mpc", pred.model.cfg.name, pred.model.options.tag, grid.tag(),
+                          f"s{pred.spec.sharpness:g}", f"b{pred.spec.blend:g}")
         started = time.perf_counter()
         self._fn, self._rollout = compile_batch([self.symbolic, self.rollout_symbolic], stem)
         self.build_s = time.perf_counter() - started

@@ -93,7 +93,7 @@ def running(build):
 
 
 def _qp_at(ship, torque_limit: float | None = None):
-    from mpc.planner import cost_parameters
+    from mpc.planner import node_cost_parameters
 
     pl, obs = ship.planner, ship.observer
     env = obs.known_environment(ship.pull)
@@ -102,7 +102,7 @@ def _qp_at(ship, torque_limit: float | None = None):
     refs = ship.references(x, env, p)
     if torque_limit is not None:
         refs["torque_limit"] = torque_limit
-    c = cost_parameters(ship.config, ship.build.grid.interval_s, refs)
+    c = node_cost_parameters(ship.config, ship.build.grid.lengths, refs)
     X, U = pl.X.copy(), pl.U.copy()
     data = ship.build.shooting.evaluate(X, U, p, c)
     data["r_N"], data["Jr_N"] = data["r_N"] * pl.terminal_factor, data["Jr_N"] * pl.terminal_factor

@@ -248,7 +248,7 @@ def test_on_the_gear_s_line_the_references_carry_the_line_and_the_settled_crab()
             assert math.degrees(crab) > 60.0  # BF 9 from the starboard quarter: a crab beyond the fixed 60 deg bound
             assert refs["heading_ref"] == pytest.approx(crab, abs=1e-12)
             assert refs["cross_track_ref"] == 217.0 and refs["gear_task"] == 0.0 and refs["corridor_gear"] == 1.0
-            assert refs["w_heading"] == pytest.approx(math.sqrt(g.heading_weight * ctl.config.interval_s), rel=1e-12)
+            assert refs["w_heading"] == pytest.approx(math.sqrt(g.heading_weight), rel=1e-12)  # per second of horizon
         else:
             tau = obs.warp_distance / speed
             assert refs["cross_track_ref"] == 0.0 and refs["gear_task"] == 1.0

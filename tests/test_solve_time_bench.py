@@ -12,7 +12,7 @@ from agents import mpc_bench
 # The JSON keys the bench printed as mpc.bench (git show bd6cfb4:mpc/bench.py, the dict ``run`` returns): a move keeps them.
 KEYS = {"solve_ms_median", "solve_ms_p99", "solve_ms_max", "cpu_ms_median", "cpu_ms_p99", "failures", "qp_failures",
         "timeouts", "errors", "qp_statuses", "samples", "horizon_s", "intervals", "interval_s", "control_interval_s",
-        "cold_start_s_median", "build_s", "config", "load_average", "cpu_count"}
+        "cold_start_s_median", "build_s", "config", "load_average", "cpu_count"} | {"interval_lengths_s"}  # issue 18
 
 
 @pytest.mark.parametrize("argv", [["--episodes", "0"], ["--steps", "1"]])

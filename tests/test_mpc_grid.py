@@ -1,0 +1,95 @@
+"""The MPC's non-uniform horizon (mpc.config ``first_interval_s``, mpc.shooting.Grid): the geometric series by hand,
+the compiled shooting intervals against the prediction's own RK4 over each interval's length, the plan's shift at
+the grid's node times, and each node's weights for its interval's length."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from mpc.config import load_mpc_config
+from ship.configbase import ConfigError
+
+
+def test_the_intervals_grow_geometrically_from_the_first_and_fill_the_horizon():
+    cfg = load_mpc_config("mpc", horizon_s=300.0, intervals=16, first_interval_s=5.0)
+    lengths = np.array(cfg.interval_lengths)
+    assert lengths[0] == pytest.approx(5.0, rel=1e-9) and lengths.sum() == pytest.approx(300.0, rel=1e-12)
+    ratio = lengths[1:] / lengths[:-1]
+    assert np.ptp(ratio) < 1e-9 and ratio[0] > 1.0
+    g = ratio[0]  # the series' sum by hand: a (g^n - 1) / (g - 1)
+    assert 5.0 * (g**16 - 1.0) / (g - 1.0) == pytest.approx(300.0, rel=1e-9)
+    assert cfg.rk4_steps == tuple(math.ceil(t / cfg.prediction.rk4_step_s - 1e-9) for t in lengths)
+    uniform = load_mpc_config("mpc", horizon_s=60.0, intervals=12)
+    assert uniform.interval_lengths == (5.0,) * 12
+
+
+def test_a_first_interval_too_long_for_the_horizon_is_refused():
+    with pytest.raises(ConfigError, match="first_interval_s"):
+        load_mpc_config("mpc", horizon_s=60.0, intervals=12, first_interval_s=6.0)
+
+
+@pytest.fixture(scope="module")
+def small_build():
+    from mpc.controller import build_for
+    from ship.model import load_model
+
+    cfg = load_mpc_config("mpc", horizon_s=7.5, intervals=2, first_interval_s=2.5)  # 2.5 s and 5 s
+    return cfg, build_for(load_model("trawler"), cfg, 1.0)
+
+
+def test_each_shooting_interval_is_the_prediction_over_its_own_length(small_build):
+    cfg, build = small_build
+    pred, sh = build.pred, build.shooting
+    assert sh.grid.lengths == pytest.approx((2.5, 5.0)) and sh.grid.steps == (4, 8)
+    from ship.layout import ENV_IDX, ENVIRONMENT
+    from ship.trim import settle
+
+    env = np.zeros(len(ENVIRONMENT))  # calm water, the vessel's pull, a beam current
+    env[ENV_IDX["pull"]], env[ENV_IDX["wave_tp"]], env[ENV_IDX["current_east"]] = build.model.default_pull, 10.0, 0.3
+    trim = settle(build.model, np.zeros(1), 1.5433, env[None, :].copy())
+    x0 = pred.from_plant(trim.state[0])
+    p = pred.parameters(env)
+    U = np.zeros((2, pred.nu))
+    U[:, pred.iu["delta_rate"]] = [0.01, -0.02]
+    if pred.has_thruster:
+        U[:, pred.iu["thrust_cmd"]] = [2e4, 5e4]
+    X = sh.rollout(x0, U, p)
+    for k, (length, steps) in enumerate(zip((2.5, 5.0), (4, 8))):
+        expected = np.asarray(pred.interval_function(length, steps)(X[k], U[k], p)).ravel()
+        np.testing.assert_allclose(X[k + 1], expected, rtol=1e-9, atol=1e-9)
+    data = sh.evaluate(X, U, p, np.zeros(sh.n_cost))
+    np.testing.assert_allclose(data["F"], X[1:], rtol=1e-9, atol=1e-9)
+
+
+def test_the_plan_shifts_by_the_grid_s_node_times(small_build):
+    cfg, build = small_build
+    from mpc.planner import ActuatorBounds, Planner
+
+    pred = build.pred
+    planner = Planner(build.shooting, cfg, ActuatorBounds({}, {}, np.full(pred.nu, -1e9), np.full(pred.nu, 1e9)))
+    times = build.grid.node_times  # 0, 2.5, 7.5
+    planner.plan_X = np.outer(times, np.ones(pred.nx))  # every state equal to the node's time: linear in time
+    planner.plan_U = np.array([[1.0] * pred.nu, [2.0] * pred.nu])
+    planner.X, planner.U, planner.age = planner.plan_X.copy(), planner.plan_U.copy(), 0.0
+    planner.shift(1.0)
+    np.testing.assert_allclose(planner.X[:, 0], [1.0, 3.5, 7.5])  # the last node held
+    np.testing.assert_allclose(planner.U[:, 0], [1.0, 2.0])  # each interval takes the input active at its start
+    planner.shift(2.0)  # three seconds on: the first interval starts inside the second
+    np.testing.assert_allclose(planner.X[:, 0], [3.0, 5.5, 7.5])
+    np.testing.assert_allclose(planner.U[:, 0], [2.0, 2.0])
+
+
+def test_each_node_weighs_its_own_interval(small_build):
+    cfg, build = small_build
+    from mpc.planner import cost_parameters, node_cost_parameters
+    from mpc.shooting import COST_PARAMETERS
+
+    refs = {"speed_ref": 1.5, "heading_ref": 0.0, "azimuth_ref": 1.57, "rpm_ref": 1.5, "cross_track_ref": 0.0,
+            "gear_task": 0.0, "gear_lead_s": 0.0, "corridor_gear": 1.0, "trawl_speed_task": 1.0, "scale_rpm": 0.2,
+            "corridor_limit": 125.0, "torque_limit": 0.95, "power_limit": 1.0}
+    C = node_cost_parameters(cfg, build.grid.lengths, refs)
+    w = COST_PARAMETERS.index("w_cross_track")
+    assert C[:, w] == pytest.approx([math.sqrt(cfg.weights.cross_track * t) for t in (2.5, 5.0, 5.0)])
+    np.testing.assert_allclose(C[1], cost_parameters(cfg, 5.0, refs))
