@@ -179,7 +179,15 @@ class SolverSpec(Frozen):
     RTI samples took 53 ms, of the unconstrained MPC's 21,669 131 ms; the cold starts, which no budget bounds, took
     3.5 s median there): a budget that can fire makes the metrics depend on the machine's load (issue 21). proximal_weight: Levenberg-Marquardt weight on
     each input step (in units of the input's typical step, mpc.prediction.step_scales): it damps the 2-cycles the
-    bilinear thrust x sin(azimuth) makes at zero thrust."""
+    bilinear thrust x sin(azimuth) makes at zero thrust.
+
+    The RTI's safeguards, counted in the diagnostics: a sample whose RTI step moved an input of the first interval
+    (the one applied) by more than ``step_tolerance`` of its range (the plan was far from converged: a new leg, a gust,
+    a jump of the references) takes up to ``extra_iterations`` more SQP iterations at once
+    (``extra_iteration_samples``); after ``recover_after_fallbacks`` fallbacks in a row the plan is found afresh by
+    the cold start (``recoveries``). Extra iterations are off by default: the RTI's steps are routinely large (a BF 7
+    turn: median 10 % of an input's range over the horizon, p99 70 %; the two-sample oscillation of issue 18), so a
+    trigger at 5 % iterated in 883 of 900 samples and changed every result; the recovery only acts on failures."""
 
     mode: Literal["rti", "ipopt"] = "rti"
     cold_start: Literal["ipopt", "sqp"] = "ipopt"
@@ -189,6 +197,9 @@ class SolverSpec(Frozen):
     time_budget_s: Positive = 5.0
     proximal_weight: NonNegative = 0.1
     step_limits: StepLimits = StepLimits()
+    extra_iterations: Annotated[int, Field(ge=0, le=20)] = 0
+    step_tolerance: Annotated[float, Field(gt=0, allow_inf_nan=False)] = 0.25
+    recover_after_fallbacks: Annotated[int, Field(ge=1, le=1000)] = 5
 
 
 class MpcConfig(Frozen):

@@ -109,6 +109,8 @@ class ShipCounters:
     fallbacks: int = 0  # samples that applied the shifted previous plan (all causes)
     errors: int = 0  # exceptions caught inside a sample
     leg_changes: int = 0
+    extra_iteration_samples: int = 0  # samples that took extra SQP iterations (SolverSpec.extra_iterations)
+    recoveries: int = 0  # cold starts after recover_after_fallbacks fallbacks in a row
 
 
 class ShipMpc:
@@ -143,6 +145,7 @@ class ShipMpc:
         self.last_sample_cpu_s = 0.0
         self.force_failure = False  # tests: make the next solves fail
         self._shifted = False
+        self._fallbacks_in_a_row = 0
         self._crab: Optional[float] = None  # rad: the settled tow's heading in the estimated weather (gear.heading_reference)
         self._crab_age = 0.0  # s since it was computed
         self._note = SampleNote()
@@ -240,6 +243,7 @@ class ShipMpc:
         self.last_sample_s = self.last_sample_cpu_s = 0.0
         self.side = 1.0
         self._shifted = False
+        self._fallbacks_in_a_row = 0
         self._crab, self._crab_age = None, 0.0
         self._note = SampleNote()
         if self.record is not None:
@@ -312,14 +316,29 @@ class ShipMpc:
             nlp = None
             if self.config.solver.mode == "ipopt":
                 from .nlp import solve_ipopt as nlp
+            solve_started = time.perf_counter()
             accepted = pl.iterate(x, p, c, self.constraint_upper, force_failure=self.force_failure, nlp=nlp)
-            if not accepted:
-                self.counters.fallbacks += 1
+            solver = self.config.solver
+            if (accepted and nlp is None and solver.extra_iterations
+                    and np.max(np.abs(pl.last_result.dU[0]) / pl.input_span) > solver.step_tolerance):
+                self.counters.extra_iteration_samples += 1  # far from converged: iterate on now (SolverSpec)
+                first = pl.last_result
+                pl.converge(x, p, c, self.constraint_upper, solver.extra_iterations, solver.step_tolerance)
+                if not pl.last_result.success:  # a failed extra QP leaves the plan of the last accepted one
+                    pl.last_result = first
             if accepted:
+                self._fallbacks_in_a_row = 0
                 note.path = "rti" if nlp is None else "ipopt"
             else:
+                self.counters.fallbacks += 1
+                self._fallbacks_in_a_row += 1
                 note.path = "timeout" if pl.last_outcome == "timeout" else "qp_failed"
-            note.result, note.solve_s = pl.last_result, pl.last_solve_s
+            note.result = pl.last_result
+            if not accepted and self._fallbacks_in_a_row >= solver.recover_after_fallbacks and not self.force_failure:
+                self.counters.recoveries += 1  # the plan afresh from the cold start
+                self._fallbacks_in_a_row = 0
+                note.path, note.result = self._cold_start(x, p, c)
+            note.solve_s = time.perf_counter() - solve_started
         u0 = self.planner.first_inputs()
         self.last_x = x
         commands = pred.commands_for_inputs(x, u0, dt)
@@ -444,7 +463,8 @@ class ShipMpc:
         pc = self.planner.counters
         return {"samples": self.counters.samples, "solves": pc.solves, "failures": pc.failures, "timeouts": pc.timeouts,
                 "fallbacks": self.counters.fallbacks, "errors": self.counters.errors, "cold_starts": pc.cold_starts,
-                "cold_start_failures": pc.cold_start_failures, "leg_changes": self.counters.leg_changes}
+                "cold_start_failures": pc.cold_start_failures, "leg_changes": self.counters.leg_changes,
+                "extra_iteration_samples": self.counters.extra_iteration_samples, "recoveries": self.counters.recoveries}
 
 
 __all__ = ["MpcBuild", "ShipMpc", "TaskLimits", "build_for"]

@@ -9,6 +9,8 @@ import sys
 import numpy as np
 import pytest
 
+from mpc.record import PATHS
+
 from mpc.config import load_mpc_config
 from mpc.planner import slack_penalties
 from ship.configbase import CONFIG_ROOT, ConfigError
@@ -197,6 +199,32 @@ def test_a_forced_solver_failure_applies_the_shifted_plan_and_is_counted(build):
     ship.force_failure = False
     ship.step(y, wind)
     assert ship.diagnostics()["failures"] == after["failures"]  # it recovers at once
+
+
+def test_repeated_fallbacks_find_the_plan_afresh(build):
+    """With a time budget no solve meets, every RTI sample falls back; after ``recover_after_fallbacks`` of them in a
+    row the cold start (which no budget bounds) finds the plan again, and the count starts over."""
+    ship = _ship(build, solver={"cold_start": "sqp", "time_budget_s": 1e-9, "recover_after_fallbacks": 3})
+    y, wind = _measurement()
+    for _ in range(8):  # the cold start, then 7 samples: timeouts at 2, 3, 4 (recovery), 5, 6, 7 (recovery), 8
+        ship.step(y, wind)
+    d = ship.diagnostics()
+    assert d["recoveries"] == 2 and d["cold_starts"] == 3 and d["timeouts"] == 7
+    fresh = {PATHS.index("cold_sqp"), PATHS.index("cold_failed")}  # the cold start's plan, converged or not
+    assert {ship.record.as_arrays()["path"][k] for k in (3, 6)} <= fresh
+
+
+@pytest.mark.parametrize("extra", [0, 2])
+def test_a_far_from_converged_sample_iterates_on(build, extra):
+    """With the step tolerance at 1e-9 every RTI sample is "far from converged": with extra iterations allowed each
+    takes them (counted, its path still rti, its commands finite), without them none does."""
+    ship = _ship(build, solver={"cold_start": "sqp", "extra_iterations": extra, "step_tolerance": 1e-9})
+    y, wind = _measurement()
+    for _ in range(4):  # the cold start and three RTI samples
+        commands = ship.step(y, wind)
+    assert ship.diagnostics()["extra_iteration_samples"] == (3 if extra else 0)
+    assert all(np.isfinite(v) for v in commands.values())
+    assert list(ship.record.as_arrays()["path"][1:]) == [PATHS.index("rti")] * 3
 
 
 def test_a_solve_over_its_time_budget_is_discarded_and_counted(build):
