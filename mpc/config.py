@@ -234,7 +234,8 @@ class MpcConfig(Frozen):
             g = 0.5 * (lo + hi)
             lo, hi = (g, hi) if first * (g**n - 1.0) / (g - 1.0) < total else (lo, g)
         lengths = first * (0.5 * (lo + hi)) ** np.arange(n)
-        return tuple(float(v) for v in lengths * (total / lengths.sum()))
+        lengths[-1] = total - lengths[:-1].sum()  # the bisection's last bit of error goes to the coarsest interval
+        return tuple(float(v) for v in lengths)
 
     @property
     def interval_s(self) -> float:

@@ -365,6 +365,8 @@ class ShipMpc:
         ok = pl.converge(x, p, c, self.constraint_upper, solver.cold_start_iterations)
         if not ok:
             pl.counters.cold_start_failures += 1
+            if not np.isfinite(pl.X).all():  # the SQP left the finite: start the RTI from the held actuators' rollout
+                pl.initial_plan(x, p)
         return ("cold_sqp" if ok else "cold_failed"), pl.last_result
 
     def _realised_inputs(self, x: np.ndarray, commands: dict) -> np.ndarray:

@@ -221,7 +221,10 @@ class Planner:
         input bounds' range); True if converged. ``last_result`` is the last iteration's QP."""
         for _ in range(iterations):
             self.consistent_actuators(x_measured)
-            res = self._sqp_step(x_measured, p, c, constraint_upper)
+            try:
+                res = self._sqp_step(x_measured, p, c, constraint_upper)
+            except (RuntimeError, ValueError, np.linalg.LinAlgError) as exc:  # e.g. a prediction that left the finite
+                res = QpResult(False, f"error: {exc}", None, None, None, -1)
             self.last_result = res
             if not res.success:
                 return False

@@ -62,17 +62,29 @@ def test_importing_mpc_loads_no_solver():
 
 
 # ------------------------------------------------------------------------------------------ one ship's MPC
+# one ship's MPC mechanics (the QP, the penalties, the fallbacks, the counters) on the 60 s horizon with the IPOPT
+# cold start it was built with: nothing here depends on the horizon's length (the 300 s one: tests/test_mpc_grid.py,
+# tests/test_mpc_closed_loop.py), and IPOPT on it takes minutes
+SHORT = {"horizon_s": 60.0, "intervals": 12, "first_interval_s": None, "solver": {"cold_start": "ipopt"}}
+
+
+def _short(**overrides) -> dict:
+    merged = {**SHORT, **overrides}
+    merged["solver"] = {**SHORT["solver"], **overrides.get("solver", {})}
+    return merged
+
+
 @pytest.fixture(scope="module")
 def build():
     from mpc.controller import build_for
 
-    return build_for(load_model("trawler"), load_mpc_config("mpc"), 1.0)
+    return build_for(load_model("trawler"), load_mpc_config("mpc", **_short()), 1.0)
 
 
 def _ship(build, **overrides):
     from mpc.controller import ShipMpc, TaskLimits
 
-    config = load_mpc_config("mpc", **overrides)
+    config = load_mpc_config("mpc", **_short(**overrides))
     return ShipMpc(build, config, TaskLimits(speed=1.5433, corridor=157.2, dt=1.0, rpm_low=76 / 60, rpm_high=100 / 60))
 
 

@@ -39,6 +39,9 @@ from ship.layout import IDX
 BF6 = {"scenario": "bf6", "wind_from_deg": 45.0, "wave_from_deg": 45.0, "current_from_deg": 90.0}
 HEAD_BF9 = {"scenario": "bf9", "wind_from_deg": 0.0, "wave_from_deg": 0.0, "current_from_deg": 0.0}
 SQP_COLD_START = {"solver": {"cold_start": "sqp"}}  # a faster first plan where the test is not about it
+# the record's meaning at a converged plan: the 60 s horizon with the IPOPT cold start (on the 300 s one the cold
+# start's 60 SQP iterations do not converge, and IPOPT takes minutes)
+CONVERGED_START = {"horizon_s": 60.0, "intervals": 12, "first_interval_s": None, "solver": {"cold_start": "ipopt"}}
 
 
 def _run(ctl, env, weather: dict, steps: int, seed: int = 0, between=None) -> dict:
@@ -71,14 +74,14 @@ def env():
 
 @pytest.fixture(scope="module")
 def bf6(env):
-    ctl = agents.make("mpc", agents.ControllerContext.from_env(env))
+    ctl = MPCController(agents.ControllerContext.from_env(env), {"config": "mpc", "overrides": CONVERGED_START})
     run = _run(ctl, env, BF6, 30)
     return ctl, run, ctl.record(0).as_arrays()
 
 
 @pytest.fixture(scope="module")
 def head_bf9(env):
-    ctl = agents.make("mpc", agents.ControllerContext.from_env(env))
+    ctl = MPCController(agents.ControllerContext.from_env(env), {"config": "mpc", "overrides": CONVERGED_START})
     run = _run(ctl, env, HEAD_BF9, 25)
     return ctl, run, ctl.record(0).as_arrays()
 
@@ -95,7 +98,7 @@ def test_the_record_has_one_row_per_sample_at_the_env_s_times(bf6, env):
     # the env's clock at each act, one control interval apart
     assert np.array_equal(rec["time_s"], run["time_s"])
     assert np.allclose(np.diff(rec["time_s"]), env.core.dt) and env.core.dt == ctl.limits.dt == 1.0
-    np.testing.assert_allclose(ctl.record(0).node_time_s, np.arange(nodes) * ctl.config.horizon_s / ctl.config.intervals)
+    np.testing.assert_allclose(ctl.record(0).node_time_s, ctl.build.grid.node_times)
     # the cold start by IPOPT, then one RTI QP per sample, each solved (calm weather: no fallback)
     assert [PATHS[p] for p in rec["path"]] == ["cold_ipopt"] + ["rti"] * (n - 1)
     assert rec["success"].all() and np.all(rec["iterations"] >= 1)

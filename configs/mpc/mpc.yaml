@@ -1,9 +1,14 @@
 # The torque-constrained NMPC track-keeper (mpc/; agents/mpc_controller.py, configs/agents/mpc.yaml).
 # Keys: mpc/config.py (units in the names). Weights multiply squared, scaled residuals per second of horizon.
 name: mpc
-description: NMPC, 60 s horizon of 12 x 5 s intervals, RTI with HPIPM, engine load (propeller + thruster PTO) <= 0.95 (soft, exact L1); the gear's track at the trawl speed
-horizon_s: 60.0
-intervals: 12
+description: NMPC, 300 s horizon of 16 intervals from 5 s growing to 45 s, RTI with HPIPM, engine load (propeller + thruster PTO) <= 0.95 (soft, exact L1); the gear's track at the trawl speed
+# The horizon sees the gear's answer (a warp length at the trawling speed, about 5 min): 16 intervals, the first 5 s,
+# each 1.16 times the last (5.0, 5.8, ... 45.3 s). With 60 s (12 x 5 s) the plan deferred the turn back to the course
+# to its last intervals and never made it, and the gear drifted out of the corridor in BF 8-9 from the starboard
+# quarter (configs/agents/mpc_short_horizon.yaml, docs/benchmark.md "The MPC's horizon").
+horizon_s: 300.0
+intervals: 16
+first_interval_s: 5.0
 prediction:
   sharpness: 1.0e-3      # abs/fmin/fmax rounded over 1e-3 (units of the argument)
   blend: 1.0e-2          # where blended by a sigmoid over 1e-2
@@ -13,7 +18,7 @@ weights:
   # 5 per (10 m)^2 s: with 1.0 the torque-limited MPC, set 100-140 m off the line by BF 9 from the beam at the
   # start, kept its speed instead of coming back (success 0.75, 41.5 m RMS in BF 9); with 5.0 it comes back
   # (1.00, 23.6 m) at 0.02-0.13 m/s RMS speed error instead of 0.01-0.10 (README, "MPC weights").
-  cross_track: 5.0       # per (10 m)^2 s, the ship's y from its line (on the gear's task the line of agents/gear_line.py)
+  cross_track: 5.0       # per (10 m)^2 s, the ship's distance from its path (on the gear's task the path of agents/gear_path.py)
   speed: 1.0             # per (0.25 m/s)^2 s, the trawl speed (the gear through the water) against the trawling speed
   yaw_rate: 0.1          # per (0.5 deg/s)^2 s
   rudder: 0.05
@@ -27,7 +32,7 @@ weights:
   thruster_side: 0.01    # azimuth towards the weather side of the estimated steady lateral load
   terminal: 10.0         # s of the last node's state terms
 gear:
-  steering: line         # the ship keeps the gear's line (agents/gear_line.py; gains in configs/agents/mpc.yaml)
+  steering: line         # the ship keeps the gear's path (agents/gear_path.py; gains in configs/agents/mpc.yaml)
   heading_reference: trim  # the heading term on the gear's line pulls towards the settled tow's crab (ship.trim; mpc/config.py)
   heading_weight: 0.01
   crab_refresh_s: 30.0
@@ -45,7 +50,7 @@ constraints:
   penalty_quadratic: 1.0e-3
 solver:
   mode: rti
-  cold_start: ipopt
+  cold_start: sqp        # 60 SQP iterations of the compiled problem, 2.5 s; IPOPT on this horizon's NLP in the CasADi VM took 109 s
   cold_start_iterations: 60
   qp_max_iter: 50
   ipopt_max_iter: 200
