@@ -211,8 +211,10 @@ def test_the_mpc_plan_in_earth_coordinates_on_any_leg(mpc_on_a_dogleg, monkeypat
     venv, controller = mpc_on_a_dogleg
     controller.reset(1, [0])
     paths = controller.predicted_paths()
-    assert all(np.isnan(paths[k]).all() for k in ("ship_north_m", "gear_east_m")) and paths["time_s"][-1] == 60.0
-    x, y = np.linspace(100.0, 160.0, 13), np.linspace(-3.0, 3.0, 13)
+    assert all(np.isnan(paths[k]).all() for k in ("ship_north_m", "gear_east_m"))
+    np.testing.assert_allclose(paths["time_s"], controller.build.grid.node_times)  # the plan's nodes, now to its horizon
+    nodes = controller.build.grid.intervals + 1
+    x, y = np.linspace(100.0, 160.0, nodes), np.linspace(-3.0, 3.0, nodes)
     plan = {"x": x, "y": y, "gear_x": x - 500.0, "gear_y": y + 2.0}
     monkeypatch.setattr(controller.ships[0], "planned_positions", lambda: plan)
     controller.legs.leg[0] = 1
@@ -226,7 +228,7 @@ def test_the_mpc_plan_in_earth_coordinates_on_any_leg(mpc_on_a_dogleg, monkeypat
             east = track.column["start_e"][1] + anchor * s - 7.0 * c
             paths = controller.predicted_paths(np.array([north]), np.array([east]))
         for who, (px, py) in (("ship", (x, y)), ("gear", (x - 500.0, y + 2.0))):
-            frame = track.frame(np.ones(13, dtype=np.intp), paths[f"{who}_north_m"][0], paths[f"{who}_east_m"][0])
+            frame = track.frame(np.ones(nodes, dtype=np.intp), paths[f"{who}_north_m"][0], paths[f"{who}_east_m"][0])
             np.testing.assert_allclose(frame["along_local"], px + slide, atol=1e-9)
             np.testing.assert_allclose(frame["cross_track"], py, atol=1e-9)
     assert abs(track.column["course"][1] - track.column["course"][0]) > math.radians(10)  # a real second leg
@@ -234,7 +236,7 @@ def test_the_mpc_plan_in_earth_coordinates_on_any_leg(mpc_on_a_dogleg, monkeypat
 
 def test_the_mpc_plan_starts_at_the_ship_and_the_gear_after_a_sample(mpc_on_a_dogleg):
     """After one real sample the plan's first node is the MPC's estimate: within a few metres of the true midships
-    (slid along to it) and of the true gear; the plan runs ahead along the leg over its 60 s."""
+    (slid along to it) and of the true gear; the plan runs ahead along the leg over its horizon."""
     from agents.base import reset_instruments
 
     venv, controller = mpc_on_a_dogleg
@@ -248,4 +250,5 @@ def test_the_mpc_plan_starts_at_the_ship_and_the_gear_after_a_sample(mpc_on_a_do
     course = venv.core.track.column["course"][0]
     ahead = ((paths["ship_north_m"][0, -1] - paths["ship_north_m"][0, 0]) * math.cos(course)
              + (paths["ship_east_m"][0, -1] - paths["ship_east_m"][0, 0]) * math.sin(course))
-    assert 10.0 < ahead < 120.0  # 60 s at 0.2-2 m/s over ground
+    horizon = controller.build.grid.horizon_s
+    assert 0.2 * horizon < ahead < 2.0 * horizon  # the horizon at 0.2-2 m/s over ground
