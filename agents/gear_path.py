@@ -262,12 +262,8 @@ class LegTracker:
         self.changed = (np.isfinite(self._to_go) & (to_go > self._to_go + LEG_JUMP_M)
                         & (self.leg < self.track.n_segments - 1))
         if self.changed.any():  # the reckoned position on the old leg (last cross-track), in the new leg's frame
-            k = self.leg
-            north = col["start_n"][k] + along * np.cos(col["course"][k]) - self._e * np.sin(col["course"][k])
-            east = col["start_e"][k] + along * np.sin(col["course"][k]) + self._e * np.cos(col["course"][k])
-            nxt = np.minimum(k + 1, self.track.n_segments - 1)
-            moved = ((north - col["start_n"][nxt]) * np.cos(col["course"][nxt])
-                     + (east - col["start_e"][nxt]) * np.sin(col["course"][nxt]))
+            nxt = np.minimum(self.leg + 1, self.track.n_segments - 1)
+            moved, _ = to_frame(*to_earth(along, self._e, legs_of(self.track, self.leg)), legs_of(self.track, nxt))
             along = np.where(self.changed, moved, along)
             self.leg = np.where(self.changed, nxt, self.leg)
         self._to_go = np.asarray(to_go, dtype=float).copy()
@@ -287,15 +283,29 @@ class LegTracker:
 
     def leg_pose(self, i: int) -> tuple[float, float, float]:
         """Ship i's active leg: its start (north, east, m) and course (rad)."""
-        col, k = self.track.column, self.leg[i]
-        return float(col["start_n"][k]), float(col["start_e"][k]), float(col["course"][k])
+        return tuple(float(v) for v in legs_of(self.track, self.leg[i]))
 
 
-def to_frame(north, east, leg: tuple[float, float, float]):
-    """Earth (north, east) positions in a leg's track frame (x along from its start, y to starboard), m."""
-    c, s = math.cos(leg[2]), math.sin(leg[2])
+def to_frame(north, east, leg):
+    """Earth (north, east) positions in a leg's track frame (x along from its start, y to starboard), m. ``leg``: its
+    start (north, east, m) and course (rad), numbers or arrays (one leg per position)."""
+    c, s = np.cos(leg[2]), np.sin(leg[2])
     dn, de = np.asarray(north) - leg[0], np.asarray(east) - leg[1]
     return dn * c + de * s, de * c - dn * s
+
+
+def to_earth(x, y, leg):
+    """Track-frame positions (x along the leg from its start, y to starboard, m) as earth (north, east), m; ``leg`` as
+    in ``to_frame``."""
+    c, s = np.cos(leg[2]), np.sin(leg[2])
+    x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+    return leg[0] + x * c - y * s, leg[1] + x * s + y * c
+
+
+def legs_of(track: Track, k: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The legs ``k`` of a track: starts (north, east, m) and courses (rad), arrays as ``k``."""
+    col = track.column
+    return col["start_n"][k], col["start_e"][k], col["course"][k]
 
 
 @dataclass
@@ -375,12 +385,10 @@ class GearGuide:
         """The guide's state after one control interval, from the decoded observation ``m`` (call once per ``act``)."""
         s, dt, n = self.spec, self.dt, self.n
         self.legs.update(m)
-        col = self.track.column
-        chi = col["course"][self.legs.leg]
+        leg = legs_of(self.track, self.legs.leg)
+        chi = leg[2]
         cc, cs = np.cos(chi), np.sin(chi)
-        along, e = self.legs.along, np.asarray(m["cross_track"], float)
-        north = col["start_n"][self.legs.leg] + along * cc - e * cs
-        east = col["start_e"][self.legs.leg] + along * cs + e * cc
+        north, east = to_earth(self.legs.along, m["cross_track"], leg)
         psi = chi + np.asarray(m["heading_error"], float)
         hc, hs = np.cos(psi), np.sin(psi)
         # the current: ground velocity (GNSS, track axes) minus water velocity (log, body axes), earth axes
@@ -440,4 +448,5 @@ class GearGuide:
         return self.last_state
 
 
-__all__ = ["GearGuide", "GearLineSpec", "GuideState", "LegTracker", "Polyline", "gear_route", "ship_route", "to_frame"]
+__all__ = ["GearGuide", "GearLineSpec", "GuideState", "LegTracker", "Polyline", "gear_route", "legs_of", "ship_route",
+           "to_earth", "to_frame"]

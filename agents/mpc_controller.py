@@ -26,7 +26,7 @@ from ship.configbase import Frozen, parse_mapping
 
 
 from .base import Controller, ControllerContext
-from .gear_path import GearGuide, GearLineSpec, LegTracker, to_frame
+from .gear_path import GearGuide, GearLineSpec, LegTracker, legs_of, to_earth, to_frame
 from .guidance import wrap
 
 if TYPE_CHECKING:
@@ -34,15 +34,6 @@ if TYPE_CHECKING:
 
 
 PATH_KEYS = ("ship_north_m", "ship_east_m", "gear_north_m", "gear_east_m")  # MPCController.predicted_paths
-
-
-def track_to_earth(x: np.ndarray, y: np.ndarray, leg: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]:
-    """Track-frame positions (m: ``x`` along the leg from its start, ``y`` to starboard) as (north, east), m; ``leg``:
-    the leg's start (north m, east m) and course (rad), envs.track.Track.column."""
-    north0, east0, course = leg
-    c, s = math.cos(course), math.sin(course)
-    x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
-    return north0 + x * c - y * s, east0 + x * s + y * c
 
 
 class MPCParams(Frozen):
@@ -133,11 +124,8 @@ class MPCController(Controller):
             self.guide.update(decoded)
         else:
             self.legs.update(decoded)
-        col = self.context.track.column
         for i in np.flatnonzero(self.legs.changed):
-            k, j = old[i], self.legs.leg[i]
-            self.ships[i].change_leg((col["start_n"][k], col["start_e"][k], col["course"][k]),
-                                     (col["start_n"][j], col["start_e"][j], col["course"][j]))
+            self.ships[i].change_leg(legs_of(self.context.track, old[i]), self.legs.leg_pose(i))
 
     def _path_references(self, i: int, decoded: Mapping[str, np.ndarray]) -> tuple[np.ndarray, tuple[float, float, float]]:
         """Ship i's path at the plan's nodes, (K + 1, 3): (x, y) m and course rad in its leg's frame, where the ship
@@ -150,10 +138,9 @@ class MPCController(Controller):
         s = st.path_s[i] + speed * grid.node_times
         north, east, course = self.guide.paths[i].at(s)
         x, y = to_frame(north, east, leg)
-        col, g = self.context.track.column, st.gear_leg[i]
-        gx, gy = to_frame(col["start_n"][g], col["start_e"][g], leg)
-        return (np.stack([x, y, wrap(course - leg[2])], axis=1),
-                (float(gx), float(gy), float(wrap(np.asarray(col["course"][g] - leg[2])))))
+        gn, ge, gc = legs_of(self.context.track, st.gear_leg[i])
+        gx, gy = to_frame(gn, ge, leg)
+        return (np.stack([x, y, wrap(course - leg[2])], axis=1), (float(gx), float(gy), float(wrap(np.asarray(gc - leg[2])))))
 
     def act(self, obs: np.ndarray, info: Mapping[str, np.ndarray]) -> np.ndarray:
         a = self._check_obs(obs)
@@ -196,7 +183,6 @@ class MPCController(Controller):
         grid = self.build.grid
         nodes = grid.intervals + 1
         out = {key: np.full((self.n, nodes), np.nan) for key in PATH_KEYS}
-        col = self.context.track.column
         for i, ship in enumerate(self.ships):
             plan = ship.planned_positions()
             if plan is None:
@@ -204,11 +190,11 @@ class MPCController(Controller):
             leg = self.legs.leg_pose(i)
             slide = 0.0
             if north_m is not None and east_m is not None:
-                along = (north_m[i] - leg[0]) * math.cos(leg[2]) + (east_m[i] - leg[1]) * math.sin(leg[2])
+                along, _ = to_frame(north_m[i], east_m[i], leg)
                 slide = float(along - plan["x"][0])
-            out["ship_north_m"][i], out["ship_east_m"][i] = track_to_earth(plan["x"] + slide, plan["y"], leg)
+            out["ship_north_m"][i], out["ship_east_m"][i] = to_earth(plan["x"] + slide, plan["y"], leg)
             if "gear_x" in plan:
-                out["gear_north_m"][i], out["gear_east_m"][i] = track_to_earth(plan["gear_x"] + slide, plan["gear_y"], leg)
+                out["gear_north_m"][i], out["gear_east_m"][i] = to_earth(plan["gear_x"] + slide, plan["gear_y"], leg)
         out["time_s"] = grid.node_times.copy()
         return out
 
