@@ -7,6 +7,7 @@ has weather from both sides and keeps the generalisation suite's held-out varian
 Small parts on the nominal trawler (one compiled plant), 15-20 s episodes."""
 from __future__ import annotations
 
+import io
 import json
 
 import numpy as np
@@ -184,8 +185,10 @@ def test_train_py_refuses_a_mismatched_mixture_before_writing(tmp_path, capsys):
 def test_a_mixture_trains_validates_each_entry_and_resumes(tmp_path):
     from agents.training.run import train_run
 
-    out = tmp_path / "run"
-    summary = train_run(parse_train_config(MIXED, "mixed.yaml"), out, "test")
+    out, console = tmp_path / "run", io.StringIO()
+    summary = train_run(parse_train_config(MIXED, "mixed.yaml"), out, "test", console=console)
+    # the console's table (keys cut at 36 characters) leaves the per-entry curves to TensorBoard
+    assert "total_timesteps" in console.getvalue() and "_by_env" not in console.getvalue()
     assert summary["timesteps"] == 96 and summary["n_envs"] == 3
     by_env = summary["final_validation"]["by_env"]
     assert {k: v["episodes"] for k, v in by_env.items()} == {"trackkeeping": 2.0, "trackkeeping_dogleg_starboard": 1.0}

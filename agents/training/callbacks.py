@@ -174,7 +174,8 @@ class CurveLogger(Periodic):
         self.last = row
 
     def _by_env(self, episodes: list[dict[str, np.ndarray]]) -> None:
-        """On a mixture, each environment's means of ``episodes`` to TensorBoard (``episode_by_env/<name>/*``)."""
+        """On a mixture, each environment's means of ``episodes`` to TensorBoard (``episode_by_env/<name>/*``); not to
+        the console, whose table cuts keys at 36 characters (two entries' keys would clash, and SB3 refuses that)."""
         names = list(dict.fromkeys(self.monitor.ship_env))
         if len(names) < 2:
             return
@@ -183,7 +184,7 @@ class CurveLogger(Periodic):
             stats = summarise(own)
             for key in (*FIELDS, "episodes"):
                 if key in stats:
-                    self.logger.record(f"episode_by_env/{name}/{key}", stats[key])
+                    self.logger.record(f"episode_by_env/{name}/{key}", stats[key], exclude="stdout")
 
 
 class ValidationCallback(Periodic):
@@ -227,7 +228,7 @@ class ValidationCallback(Periodic):
             self.logger.record(f"eval/{key}", result[key])
         for name, stats in result.get("by_env", {}).items():
             for key in FIELDS:
-                self.logger.record(f"eval_by_env/{name}/{key}", stats[key])
+                self.logger.record(f"eval_by_env/{name}/{key}", stats[key], exclude="stdout")  # as in _by_env
         self.rows.write({**result, "timesteps": self.num_timesteps, "time_s": self.elapsed_s + time.perf_counter() - self._t0,
                          "best": int(is_best)})
         self.history.append(result)
