@@ -8,7 +8,7 @@ import pytest
 from stable_baselines3.common.logger import Logger
 
 from agents.training.config import ConstraintSpec, parse_train_config
-from agents.training.lagrangian import Multiplier, PPOLagrangian
+from agents.training.lagrangian import Multiplier, Multipliers, PPOLagrangian
 from agents.training.run import build_env, build_model
 
 
@@ -102,3 +102,65 @@ def test_save_and_load_keep_the_multiplier_and_the_cost_critic(overloaded, tmp_p
     assert loaded.multiplier.value == model.multiplier.value > 0
     obs = np.random.default_rng(0).normal(size=(5, model.observation_space.shape[0])).astype(np.float32)
     np.testing.assert_array_equal(loaded.cost_value(obs), model.cost_value(obs))
+
+
+def test_per_beaufort_multipliers_update_each_sea_state_from_its_own_episodes():
+    spec = ConstraintSpec(method="lagrangian", cost_limit=2.0, lambda_lr=0.1, lambda_init=0.5, per="beaufort")
+    m = Multipliers(spec)
+    # BF 6: mean cost 0 -> max(0, 0.5 + 0.1 (0 - 2)) = 0.3; BF 9: mean 12 -> 0.5 + 0.1 (12 - 2) = 1.5
+    m.update([6, 9, 9], [0.0, 10.0, 14.0])
+    assert m.by_group() == pytest.approx({"bf6": 0.3, "bf9": 1.5})
+    # each step weighted by its own sea state's lambda; a BF not yet seen starts at lambda_init
+    np.testing.assert_allclose(m.values([[6, 9], [7, 9]]), [[0.3, 1.5], [0.5, 1.5]])
+    assert m.value == pytest.approx(1.5) and m.history == [pytest.approx((8.0, 1.5))]
+    m.update([9], [2.0])  # only BF 9 ended: BF 6 and 7 keep theirs
+    assert m.by_group() == pytest.approx({"bf6": 0.3, "bf7": 0.5, "bf9": 1.5})
+    m.update([], [])  # no episode ended: nothing moves, no history entry
+    assert len(m.history) == 2
+
+
+def test_one_multiplier_for_all_is_the_multiplier_of_the_mean_episode_cost():
+    spec = ConstraintSpec(method="pid_lagrangian", cost_limit=2.0, kp=0.1, ki=0.01, kd=0.5)
+    together, single = Multipliers(spec), Multiplier(spec)
+    for bfs, costs in (([6, 9], [0.0, 24.0]), ([7], [7.0]), ([8, 8, 6], [10.0, 20.0, 0.0])):
+        together.update(bfs, costs)
+        single.update(float(np.mean(costs)))
+        assert together.value == pytest.approx(single.value)
+    assert list(together.by_group()) == ["all"]
+    np.testing.assert_allclose(together.values([[6, 9]]), [[single.value, single.value]])
+
+
+@pytest.fixture(scope="module")
+def per_beaufort() -> PPOLagrangian:
+    """A tiny run in BF 6-9 (one draw an episode) at 90-100 rpm with one multiplier per BF and the limit 0."""
+    data = tiny(limit=0.0, lambda_init=0.0, lr=0.01)
+    data["env"]["config"] = "trackkeeping"
+    data["constraint"]["per"] = "beaufort"
+    return learn(data)
+
+
+def test_per_beaufort_training_updates_each_sea_state_by_the_plain_rule(per_beaufort):
+    groups = per_beaufort.multiplier.groups
+    assert set(groups) <= {6, 7, 8, 9} and len(groups) >= 2  # 8 ships x 5 rollouts of 60 s episodes
+    for bf, multiplier in groups.items():
+        costs, lambdas = np.array(multiplier.history).T
+        # each group's lambda moves by lr times its own episodes' mean cost (limit 0), never another group's
+        np.testing.assert_allclose(np.diff(np.concatenate([[0.0], lambdas])), 0.01 * costs)
+    # the last rollout's steps were weighted by their own episode's BF (the adapter's info["beaufort"])
+    assert set(np.unique(per_beaufort._beaufort)) <= set(groups)
+
+
+def test_per_beaufort_multipliers_survive_save_and_load_and_an_old_zip_loads_as_one_group(per_beaufort, overloaded,
+                                                                                          tmp_path):
+    per_beaufort.save(tmp_path / "bf.zip")
+    loaded = PPOLagrangian.load(tmp_path / "bf.zip", device="cpu")
+    assert loaded.multiplier.by_group() == per_beaufort.multiplier.by_group()
+    old = Multiplier(overloaded.constraint)  # what a model saved before per-condition multipliers holds
+    old.update(5.0)
+    overloaded.multiplier, kept = old, overloaded.multiplier
+    try:
+        overloaded.save(tmp_path / "old.zip")
+    finally:
+        overloaded.multiplier = kept
+    restored = PPOLagrangian.load(tmp_path / "old.zip", device="cpu").multiplier
+    assert restored.by_group() == {"all": old.value} and restored.history == old.history

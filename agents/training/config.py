@@ -144,9 +144,13 @@ class ConstraintSpec(Frozen):
     (Stooke et al. 2020: lambda = max(0, kp e + ki int e + kd max(0, dJ_C)), e = J_C - d, with the cost
     smoothed by an EMA of factor ``ema``); cost_limit d (s per episode); lambda_init; cost_gamma and
     cost_gae_lambda for the cost advantages; cost_vf_lr and cost_vf_epochs for the cost critic.
+    per: 'all' (one multiplier, the constraint on the mean over every episode of the training mix) or 'beaufort'
+    (one multiplier per Beaufort number of the episode's weather, each from its own episodes: the constraint held
+    in each sea state, not on the average of calm and gale; issue 19 item 2).
     """
 
     method: Literal["lagrangian", "pid_lagrangian"] = "lagrangian"
+    per: Literal["all", "beaufort"] = "all"
     cost_limit: NonNegative = 2.0
     lambda_init: NonNegative = 0.0
     lambda_lr: Positive = 0.01

@@ -13,6 +13,10 @@ cost being the seconds the shaft torque is above rated. Lagrangian relaxation (R
   (``Multiplier``): plain, lambda <- max(0, lambda + lr (J_C - d)), or PID (Stooke, Achiam, Abbeel 2020),
   lambda = max(0, kp e + ki I + kd max(0, J_C - J_C,prev)), I <- max(0, I + e), e = J_C - d; the measured cost
   optionally smoothed by an EMA. A rollout in which no episode ended leaves lambda where it is.
+* with ``per: beaufort`` one multiplier per Beaufort number of the episode's weather (``Multipliers``): each
+  updated from the episodes of its own sea state, and each step's cost advantage weighted by the multiplier of
+  its episode's sea state, so the constraint holds in each BF rather than on the mean of the mix (a policy that is
+  safe in BF 6 and overloads in BF 9 meets a mean limit; it cannot meet this one).
 
 Only ``learn``'s callback (a cost recorder goes first) and ``train`` are extended; SB3's PPO does the rest.
 """
@@ -62,6 +66,56 @@ class Multiplier:
         return self.value
 
 
+ALL = -1  # the one group of ``per: all``
+
+
+class Multipliers:
+    """The constraint's multipliers: one (``per: all``) or one per Beaufort number (``per: beaufort``), each a
+    ``Multiplier`` updated from the ended episodes of its group only; a group first seen starts at lambda_init."""
+
+    def __init__(self, spec: ConstraintSpec, groups: Optional[dict[int, Multiplier]] = None) -> None:
+        self.spec = spec
+        self.groups: dict[int, Multiplier] = dict(groups or {})
+        self.history: list[tuple[float, float]] = []  # (mean cost of the ended episodes, largest lambda) per update
+
+    def group_of(self, beaufort: np.ndarray) -> np.ndarray:
+        """The group of each step or episode from its Beaufort number (integers, any shape)."""
+        beaufort = np.asarray(beaufort, dtype=np.int64)
+        return beaufort if self.spec.per == "beaufort" else np.full_like(beaufort, ALL)
+
+    def _multiplier(self, group: int) -> Multiplier:
+        if group not in self.groups:
+            self.groups[group] = Multiplier(self.spec)
+        return self.groups[group]
+
+    def update(self, beaufort: np.ndarray, costs: np.ndarray) -> None:
+        """After a rollout: each group's multiplier from the mean cost (s) of its ended episodes (``beaufort`` and
+        ``costs`` one entry an episode: its Beaufort number and cost); a group with no ended episode keeps its lambda."""
+        groups, costs = self.group_of(beaufort), np.asarray(costs, dtype=np.float64)
+        if costs.size == 0:
+            return
+        for group in np.unique(groups):
+            self._multiplier(int(group)).update(float(costs[groups == group].mean()))
+        self.history.append((float(costs.mean()), self.value))
+
+    def values(self, beaufort: np.ndarray) -> np.ndarray:
+        """lambda of each entry of ``beaufort`` (Beaufort numbers, any shape; the same shape back)."""
+        groups = self.group_of(beaufort)
+        out = np.empty(groups.shape, dtype=np.float64)
+        for group in np.unique(groups):
+            out[groups == group] = self._multiplier(int(group)).value
+        return out
+
+    @property
+    def value(self) -> float:
+        """The largest lambda (the binding group's; lambda_init before any update)."""
+        return max((m.value for m in self.groups.values()), default=float(self.spec.lambda_init))
+
+    def by_group(self) -> dict[str, float]:
+        """Each group's lambda by name: ``all``, or ``bf6``, ``bf7``, ...; for logs and the summary."""
+        return {("all" if g == ALL else f"bf{g}"): m.value for g, m in sorted(self.groups.items())}
+
+
 class CostCritic(nn.Module):
     """V_C(s): an MLP from the (normalised) observation to the expected discounted cost-to-go (s)."""
 
@@ -88,15 +142,22 @@ class _CostRecorder(BaseCallback):
 
     def _on_rollout_start(self) -> None:
         self.algo._costs = np.zeros((self.algo.n_steps, self.algo.n_envs))
-        self.algo._ended_costs = []
+        self.algo._beaufort = np.full((self.algo.n_steps, self.algo.n_envs), ALL, dtype=np.int64)
+        self.algo._ended_costs, self.algo._ended_beaufort = [], []
 
     def _on_step(self) -> bool:
         algo, infos, dones = self.algo, self.locals["infos"], self.locals["dones"]
         t = self.locals["n_steps"]
         cost = np.array([info["cost"] for info in infos], dtype=np.float64)
+        if algo.constraint.per == "beaufort":
+            if any("beaufort" not in info for info in infos):
+                raise ValueError("constraint.per: beaufort needs info['beaufort'] on every step (the SB3 adapter "
+                                 "envs.sb3.TrackKeepingSB3VecEnv gives it); this env's infos lack it")
+            algo._beaufort[t] = [info["beaufort"] for info in infos]
         algo._episode_cost += cost
         for i in np.flatnonzero(dones):
             algo._ended_costs.append(algo._episode_cost[i])
+            algo._ended_beaufort.append(algo._beaufort[t, i])  # the step's BF is that of the episode it ends
             algo._episode_cost[i] = 0.0
             info = infos[i]
             if info.get("TimeLimit.truncated", False) and info.get("terminal_observation") is not None:
@@ -138,11 +199,19 @@ class PPOLagrangian(PPO):
         activation = self.policy_kwargs.get("activation_fn", nn.Tanh)
         self.cost_critic = CostCritic(self.observation_space.shape[0], self.cost_net_arch, activation).to(self.device)
         self.cost_optimizer = th.optim.Adam(self.cost_critic.parameters(), lr=self.constraint.cost_vf_lr)
-        if not hasattr(self, "multiplier"):  # a loaded model keeps its multiplier (SB3 restores attributes first)
-            self.multiplier = Multiplier(self.constraint)
+        # a loaded model keeps its multipliers (SB3 restores attributes first); one saved before ``per`` existed
+        # holds a single Multiplier, which is the group of ``per: all``
+        previous = getattr(self, "multiplier", None)
+        if isinstance(previous, Multiplier):
+            self.multiplier = Multipliers(self.constraint, {ALL: previous})
+            self.multiplier.history = list(previous.history)
+        elif previous is None:
+            self.multiplier = Multipliers(self.constraint)
         self._episode_cost = np.zeros(self.n_envs)
         self._costs = np.zeros((self.n_steps, self.n_envs))
+        self._beaufort = np.full((self.n_steps, self.n_envs), ALL, dtype=np.int64)  # each rollout step's episode BF
         self._ended_costs: list[float] = []
+        self._ended_beaufort: list[int] = []
         self._last_dones = np.zeros(self.n_envs)
         self.last_episode_cost = float("nan")
 
@@ -199,14 +268,17 @@ class PPOLagrangian(PPO):
     def train(self) -> None:
         if self._ended_costs:
             self.last_episode_cost = float(np.mean(self._ended_costs))
-            self.multiplier.update(self.last_episode_cost)
-        lam = self.multiplier.value
+            self.multiplier.update(self._ended_beaufort, self._ended_costs)
+        lam = self.multiplier.values(self._beaufort)  # (n_steps, n_envs): each step its episode's group's lambda
         cost_adv, cost_returns = self._cost_advantages()
         buf = self.rollout_buffer
         buf.advantages = ((buf.advantages - lam * cost_adv) / (1.0 + lam)).astype(np.float32)
         super().train()
         cost_loss = self._fit_cost_critic(cost_returns)
-        self.logger.record("constraint/lambda", lam)
+        self.logger.record("constraint/lambda", self.multiplier.value)
+        if self.constraint.per != "all":
+            for name, value in self.multiplier.by_group().items():
+                self.logger.record(f"constraint/lambda_{name}", value)
         self.logger.record("constraint/episode_cost", self.last_episode_cost)
         self.logger.record("constraint/cost_limit", self.constraint.cost_limit)
         self.logger.record("constraint/cost_value_loss", cost_loss)
@@ -250,4 +322,4 @@ class PPOLagrangian(PPO):
         return state_dicts, variables
 
     def _excluded_save_params(self) -> list[str]:
-        return super()._excluded_save_params() + ["_costs", "_ended_costs"]
+        return super()._excluded_save_params() + ["_costs", "_ended_costs", "_beaufort", "_ended_beaufort"]

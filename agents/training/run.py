@@ -371,4 +371,5 @@ def run_summary(cfg: AnyConfig, model: BaseAlgorithm, state: dict[str, Any], val
     multiplier = getattr(model, "multiplier", None)
     if multiplier is not None:
         summary["final_lambda"] = multiplier.value
+        summary["final_lambdas"] = multiplier.by_group()
     return summary
