@@ -164,3 +164,16 @@ def test_per_beaufort_multipliers_survive_save_and_load_and_an_old_zip_loads_as_
         overloaded.multiplier = kept
     restored = PPOLagrangian.load(tmp_path / "old.zip", device="cpu").multiplier
     assert restored.by_group() == {"all": old.value} and restored.history == old.history
+
+
+def test_time_to_target_is_the_first_validation_at_the_success_and_within_the_limit():
+    from agents.training.evaluation import time_to_target
+
+    rows = [{"timesteps": 5e5, "time_s": 100.0, "success": 0.99, "cost": 9.0},   # successful but over the limit
+            {"timesteps": 1e6, "time_s": 210.0, "success": 0.90, "cost": 0.0},   # within it, not successful enough
+            {"timesteps": 1.5e6, "time_s": 320.0, "success": 0.98, "cost": 2.0},  # both, at the bounds: the target
+            {"timesteps": 2e6, "time_s": 430.0, "success": 1.00, "cost": 0.0}]
+    assert time_to_target(rows, 0.98, 2.0) == {"timesteps": 1.5e6, "time_s": 320.0, "success": 0.98, "cost": 2.0}
+    assert time_to_target(rows, 0.98, None)["time_s"] == 100.0  # no constraint: the success alone
+    assert time_to_target(rows, 1.0, 1.0)["timesteps"] == 2e6
+    assert time_to_target(rows[:2], 0.98, 2.0) is None

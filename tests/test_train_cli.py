@@ -117,6 +117,11 @@ def test_a_tiny_run_writes_a_complete_run_folder(tiny_run):
     assert len(git["revision"]) == 40
     summary = json.loads((tiny_run / "summary.json").read_text())
     assert summary["timesteps"] == 1024 and summary["algorithm"] == "PPOLagrangian" and summary["steps_per_s"] > 0
+    # time to target: the first eval.csv row at the target success within the cost limit, or null
+    rows = list(csv.DictReader(open(tiny_run / "eval.csv")))
+    met = [r for r in rows if float(r["success"]) >= 0.98 and float(r["cost"]) <= TINY["constraint"]["cost_limit"]]
+    expected = {k: float(met[0][k]) for k in ("timesteps", "time_s", "success", "cost")} if met else None
+    assert summary["time_to_target"] == expected
 
 
 def test_the_curves_and_validation_rows_are_consistent(tiny_run):

@@ -176,12 +176,15 @@ class ShieldSpec(Frozen):
 class EvaluationSpec(Frozen):
     """Validation on a fixed seed set (first_seed .. first_seed + episodes - 1, never a training seed; a mixture's
     entries take consecutive shares by ships, ``validation_seeds``), every ``every_steps`` env-steps, deterministic;
-    the best model is kept. settle_s: RMS cross-track after it."""
+    the best model is kept. settle_s: RMS cross-track after it. target_success: the success share at which a run
+    counts as trained (with the mean episode cost within the constraint's limit, where there is one); the summary's
+    ``time_to_target`` is the first validation that met it (issue 19 item 4)."""
 
     episodes: Count = 32
     first_seed: Annotated[int, Field(ge=0)] = 900_000
     every_steps: Count = 500_000
     settle_s: NonNegative = 60.0
+    target_success: Fraction = 0.98
 
 
 class CheckpointSpec(Frozen):

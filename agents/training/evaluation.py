@@ -7,7 +7,7 @@ environments, with its share of the seeds (agents.training.config.validation_see
 """
 from __future__ import annotations
 
-from typing import Any, Callable, Optional, Sequence
+from typing import Any, Callable, Iterable, Mapping, Optional, Sequence
 
 import numpy as np
 
@@ -96,3 +96,18 @@ def better(candidate: dict[str, float], best: Optional[dict[str, float]], cost_l
         return (feasible, r["return"] if feasible else -r["cost"])
 
     return key(candidate) > key(best)
+
+
+def time_to_target(rows: Iterable[Mapping[str, Any]], success: float,
+                   cost_limit: Optional[float]) -> Optional[dict[str, float]]:
+    """The first validation that meets the target, from ``rows`` (eval.csv's, in order: timesteps, time_s, success,
+    cost): a success share of at least ``success`` and, with a limit, a mean episode cost (s over rated) at most
+    ``cost_limit``. Its env-steps and its wall time (s since the run began, training and validations, every
+    invocation), or None if no validation met it."""
+    for row in rows:
+        ok = float(row["success"]) >= success and (cost_limit is None or float(row["cost"]) <= cost_limit)
+        if ok:
+            return {"timesteps": float(row["timesteps"]), "time_s": float(row["time_s"]), "success": float(row["success"]),
+                    "cost": float(row["cost"])}
+    return None
+

@@ -29,6 +29,7 @@ seeds of their own (``resume_seeds``), not the first invocation's again.
 """
 from __future__ import annotations
 
+import csv
 import json
 import os
 import shlex
@@ -58,6 +59,7 @@ from ship.configbase import ConfigError
 
 from .callbacks import Carry, Checkpointer, CurveLogger, ValidationCallback, WallLimit
 from .config import EnvPart, PPOConfig, SACConfig, TD3Config, env_parts, validation_seeds
+from .evaluation import time_to_target
 from .lagrangian import PPOLagrangian
 from .runfolder import (MODEL_FILE, NORMALIZER_FILE, REPLAY_FILE, RESUME_OVERRIDES, ResumePoint, changed_keys,
                         check_new_run_folder, copy_best, find_resume_point, remaining_steps, restore_files,
@@ -310,7 +312,7 @@ def train_run(cfg: AnyConfig, out: Union[str, Path], command: Optional[str] = No
     every = log_every_steps or (cfg.hyperparameters.n_steps * cfg.n_envs if isinstance(cfg, PPOConfig) else 64 * cfg.n_envs)
     curves = CurveLogger(monitor, out / "curves.csv", every, shield, carry)
     ev = cfg.evaluation
-    limit = cfg.constraint.cost_limit if isinstance(cfg, PPOConfig) and cfg.constraint is not None else None
+    limit = cost_limit_of(cfg)
     validation = ValidationCallback([(p.name, p.config, seeds) for p, seeds in zip(parts, validation_seeds(cfg))],
                                     ev.every_steps, out / "eval.csv", out / "best", env,
                                     cfg.shield.margin if cfg.shield.enabled else None, limit, ev.settle_s,
@@ -354,6 +356,11 @@ def train_run(cfg: AnyConfig, out: Union[str, Path], command: Optional[str] = No
     return summary
 
 
+def cost_limit_of(cfg: AnyConfig) -> Optional[float]:
+    """The constraint's cost limit (s over rated an episode) of a PPO-Lagrangian config; None for the others."""
+    return cfg.constraint.cost_limit if isinstance(cfg, PPOConfig) and cfg.constraint is not None else None
+
+
 def run_summary(cfg: AnyConfig, model: BaseAlgorithm, state: dict[str, Any], validation: ValidationCallback,
                 point: Optional[ResumePoint], load0: tuple[float, float, float]) -> dict[str, Any]:
     """summary.json of a run: steps run and requested, wall time (s, all invocations), throughput (env-steps/s),
@@ -368,6 +375,9 @@ def run_summary(cfg: AnyConfig, model: BaseAlgorithm, state: dict[str, Any], val
                "final_validation": validation.history[-1] if validation.history else None,
                "resumed_from": point.timesteps if point is not None else None,
                "replay_buffer_saved": state["replay_buffer"], "segments": state["segments"]}
+    limit = cost_limit_of(cfg)
+    with open(validation.rows.path, newline="") as fh:
+        summary["time_to_target"] = time_to_target(csv.DictReader(fh), cfg.evaluation.target_success, limit)
     multiplier = getattr(model, "multiplier", None)
     if multiplier is not None:
         summary["final_lambda"] = multiplier.value
