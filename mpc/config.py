@@ -36,7 +36,7 @@ class Weights(Frozen):
     each over its plant limit: rudder_rate, rpm_rate, azimuth_rate (the pod's slew over its slew rate), thrust_rate
     ((min(|F|, L) - T) / T_max: what the thrust's lag behind the commanded force still has to follow); heading:
     (psi - crab)^2 / scales.heading_deg^2 towards the observer's steady crab angle; thruster_side:
-    ((azimuth - side pi/2) / pi)^2 towards the weather side (the side the steady lateral load needs the thrust
+    (2 sin((azimuth - side pi/2) / 2) / pi)^2 (about ((azimuth - side pi/2) / pi)^2, the same on every turn) towards the weather side (the side the steady lateral load needs the thrust
     on, from the observer's estimate: never hand-set for one side); terminal: the last node's state terms
     weigh this many seconds.
     """

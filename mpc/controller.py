@@ -464,7 +464,8 @@ class ShipMpc:
         return {"samples": self.counters.samples, "solves": pc.solves, "failures": pc.failures, "timeouts": pc.timeouts,
                 "fallbacks": self.counters.fallbacks, "errors": self.counters.errors, "cold_starts": pc.cold_starts,
                 "cold_start_failures": pc.cold_start_failures, "leg_changes": self.counters.leg_changes,
-                "extra_iteration_samples": self.counters.extra_iteration_samples, "recoveries": self.counters.recoveries}
+                "extra_iteration_samples": self.counters.extra_iteration_samples, "recoveries": self.counters.recoveries,
+                "azimuth_alignments": pc.azimuth_alignments}
 
 
 __all__ = ["MpcBuild", "ShipMpc", "TaskLimits", "build_for"]

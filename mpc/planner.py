@@ -22,6 +22,9 @@ from .qp import INF, GaussNewtonQp, QpResult
 from .shooting import COST_PARAMETERS, CONSTRAINTS, GEAR_LEG_PARAMETERS, PATH_PARAMETERS, SLACKS, ShootingFunction
 
 
+TURN = 2.0 * math.pi
+
+
 @dataclass
 class PlannerCounters:
     solves: int = 0
@@ -30,6 +33,7 @@ class PlannerCounters:
     fallbacks: int = 0  # samples that applied the shifted previous plan
     cold_starts: int = 0
     cold_start_failures: int = 0
+    azimuth_alignments: int = 0  # SQP steps whose plan had azimuth nodes moved by whole turns (align_azimuth)
     statuses: dict = field(default_factory=dict)
 
 
@@ -202,8 +206,31 @@ class Planner:
                 "constraint_upper": constraint_upper}
 
     # ------------------------------------------------------------------ iterations
+    def align_azimuth(self, data: dict) -> None:
+        """Move the plan's azimuth nodes by whole turns so that each lies on the turn its interval's prediction
+        arrives at (every gap F_k - X_{k+1} of the azimuth within +-pi); node 0, the measurement's, stays.
+
+        The pod slews the shortest way to its commanded force, so a force that swings across the pod's back makes
+        an interval's end azimuth jump by about a turn, and the node after it is left on the other turn: a gap of
+        2 pi, which the Gauss-Newton step closed by throwing the far nodes about until the shooting data were NaN
+        (issue 18: the failures and recoveries of the turns). Everything the nodes enter is periodic in the azimuth
+        (the dynamics through its cosine and sine, the thruster_side residual through 2 sin(d / 2)), so the data move
+        with the nodes (F_k by node k's turns) and need no new evaluation (tests/test_mpc_grid.py checks it)."""
+        j = self.pred.ix.get("azimuth")
+        if j is None:
+            return
+        F = data["F"]
+        turns = np.nan_to_num(np.round((F[:, j] - self.X[1:, j]) / TURN))
+        if not turns.any():
+            return
+        self.counters.azimuth_alignments += 1
+        shift = TURN * np.cumsum(turns)  # node k + 1's: its own interval's turns and those of every node before it
+        self.X[1:, j] += shift
+        F[1:, j] += shift[:-1]
+
     def _sqp_step(self, x_measured: np.ndarray, p: np.ndarray, c: np.ndarray, constraint_upper: np.ndarray) -> QpResult:
         data = self.sh.evaluate(self.X, self.U, p, c)
+        self.align_azimuth(data)
         data["r_N"] = data["r_N"] * self.terminal_factor
         data["Jr_N"] = data["Jr_N"] * self.terminal_factor
         return self.qp.solve(data, self.X, self.U, x_measured, self.qp_bounds(x_measured, constraint_upper))

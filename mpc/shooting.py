@@ -126,7 +126,10 @@ def residual_expressions(pred: Prediction, x, u, p, c, with_inputs: bool = True)
         "thrust": x[ix["thrust"]] / t_max if pred.has_thruster else 0.0 * x[0],
         "rpm": (x[ix["n_ref"]] - cp["rpm_ref"]) / cp["scale_rpm"],
         "heading": (x[ix["psi"]] - cp["path_course"] - cp["heading_ref"]) / cp["scale_heading"],
-        "thruster_side": (x[ix["azimuth"]] - cp["azimuth_ref"]) / math.pi if pred.has_thruster else 0.0 * x[0],
+        # 2 sin(d / 2) / pi: d / pi near the reference, and its square 2 (1 - cos d) / pi^2 the same on every turn of
+        # the unwrapped azimuth (Planner.align_azimuth moves nodes by whole turns)
+        "thruster_side": (2.0 * ca.sin(0.5 * (x[ix["azimuth"]] - cp["azimuth_ref"])) / math.pi if pred.has_thruster
+                          else 0.0 * x[0]),
     }
     res = [cp[f"w_{n}"] * state[n] for n in STATE_RESIDUALS]
     if with_inputs:

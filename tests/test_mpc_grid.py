@@ -43,24 +43,72 @@ def test_each_shooting_interval_is_the_prediction_over_its_own_length(small_buil
     cfg, build = small_build
     pred, sh = build.pred, build.shooting
     assert sh.grid.lengths == pytest.approx((2.5, 5.0)) and sh.grid.steps == (4, 8)
-    from ship.layout import ENV_IDX, ENVIRONMENT
-    from ship.trim import settle
-
-    env = np.zeros(len(ENVIRONMENT))  # calm water, the vessel's pull, a beam current
-    env[ENV_IDX["pull"]], env[ENV_IDX["wave_tp"]], env[ENV_IDX["current_east"]] = build.model.default_pull, 10.0, 0.3
-    trim = settle(build.model, np.zeros(1), 1.5433, env[None, :].copy())
-    x0 = pred.from_plant(trim.state[0])
-    p = pred.parameters(env)
-    U = np.zeros((2, pred.nu))
-    U[:, pred.iu["delta_rate"]] = [0.01, -0.02]
-    if pred.has_thruster:
-        U[:, pred.iu["force_x"]], U[:, pred.iu["force_y"]] = [2e4, -3e4], [1e4, 5e4]
-    X = sh.rollout(x0, U, p)
+    x0, U, p, X = settled_plan(build)
     for k, (length, steps) in enumerate(zip((2.5, 5.0), (4, 8))):
         expected = np.asarray(pred.interval_function(length, steps)(X[k], U[k], p)).ravel()
         np.testing.assert_allclose(X[k + 1], expected, rtol=1e-9, atol=1e-9)
     data = sh.evaluate(X, U, p, np.zeros(sh.n_cost))
     np.testing.assert_allclose(data["F"], X[1:], rtol=1e-9, atol=1e-9)
+
+
+def settled_plan(build):
+    """The small build's rollout from the settled trim (calm water, a beam current) under rudder and force inputs."""
+    from ship.layout import ENV_IDX, ENVIRONMENT
+    from ship.trim import settle
+
+    pred, sh = build.pred, build.shooting
+    env = np.zeros(len(ENVIRONMENT))
+    env[ENV_IDX["pull"]], env[ENV_IDX["wave_tp"]], env[ENV_IDX["current_east"]] = build.model.default_pull, 10.0, 0.3
+    trim = settle(build.model, np.zeros(1), 1.5433, env[None, :].copy())
+    x0, p = pred.from_plant(trim.state[0]), pred.parameters(env)
+    U = np.zeros((2, pred.nu))
+    U[:, pred.iu["delta_rate"]] = [0.01, -0.02]
+    U[:, pred.iu["force_x"]], U[:, pred.iu["force_y"]] = [2e4, -3e4], [1e4, 5e4]
+    return x0, U, p, sh.rollout(x0, U, p)
+
+
+def test_azimuth_nodes_a_turn_off_are_moved_onto_their_prediction_s_turn(small_build):
+    """Planner.align_azimuth: nodes 1 and 2 put one and two turns off their rollout (gaps of -2 pi, -2 pi) are moved
+    back by whole turns; and the moved data pose the same QP as a fresh evaluation at the moved nodes (the shooting
+    data are periodic in the azimuth; the thruster_side residual 2 sin(d / 2) / pi and its Jacobian change sign
+    together on an odd turn, which leaves the Gauss-Newton model (r + J dz)^2 as it is), so the planner need not
+    evaluate again."""
+    cfg, build = small_build
+    from mpc.planner import TURN, ActuatorBounds, Planner
+    from mpc.planner import node_cost_parameters
+    from mpc.shooting import STATE_RESIDUALS
+
+    pred, sh = build.pred, build.shooting
+    j = pred.ix["azimuth"]
+    x0, U, p, X = settled_plan(build)
+    refs = {"speed_ref": 1.5, "heading_ref": 0.0, "azimuth_ref": 1.57, "rpm_ref": 1.5, "cross_track_ref": 0.0,
+            "gear_task": 0.0, "gear_lead_s": 0.0, "corridor_gear": 1.0, "trawl_speed_task": 1.0, "scale_rpm": 0.2,
+            "corridor_limit": 125.0, "torque_limit": 0.95, "power_limit": 1.0}
+    C = node_cost_parameters(cfg, build.grid.lengths, refs)
+    off = X.copy()
+    off[1, j] += TURN
+    off[2, j] += 2 * TURN
+    planner = Planner(sh, cfg, ActuatorBounds({}, {}, np.full(pred.nu, -1e9), np.full(pred.nu, 1e9)))
+    planner.X, planner.U = off.copy(), U.copy()
+    data = sh.evaluate(planner.X, planner.U, p, C)
+    np.testing.assert_allclose((data["F"] - off[1:])[:, j], [-TURN, -TURN], atol=1e-9)  # F_1 from node 1's turn
+    planner.align_azimuth(data)
+    np.testing.assert_allclose(planner.X, X, atol=1e-9)  # back on the rollout's turns
+    fresh = sh.evaluate(planner.X, planner.U, p, C)
+    for key in ("F", "A", "B", "g", "G"):
+        np.testing.assert_allclose(data[key], fresh[key], atol=1e-8, err_msg=key)
+    side = STATE_RESIDUALS.index("thruster_side")
+    sign = np.ones_like(fresh["r"])
+    sign[1, side] = -1.0  # node 1 moved by one turn: its thruster_side row flips; node 0 and node 2 (two turns) do not
+    np.testing.assert_allclose(data["r"], sign * fresh["r"], atol=1e-8)
+    np.testing.assert_allclose(data["Jr_x"], sign[:, :, None] * fresh["Jr_x"], atol=1e-8)
+    np.testing.assert_allclose(data["Jr_u"], sign[:, :, None] * fresh["Jr_u"], atol=1e-8)
+    assert np.abs(fresh["r"][1, side]) > 1e-3  # a row that can show the sign
+    # a node a quarter turn off is a real gap, not a turn: it stays
+    planner.X[2, j] += 0.25 * TURN
+    kept = planner.X.copy()
+    planner.align_azimuth(sh.evaluate(planner.X, planner.U, p, C))
+    np.testing.assert_array_equal(planner.X, kept)
 
 
 def test_the_plan_shifts_by_the_grid_s_node_times(small_build):
