@@ -29,6 +29,26 @@ def test_the_pid_multiplier_by_hand():
     assert [m.update(c) for c in (12.0, 7.0, 10.0, 0.0)] == pytest.approx([1.1, 0.65, 2.53, 0.01])
 
 
+def test_the_pid_integral_clip_makes_the_multiplier_fall_as_fast_as_it_rose():
+    spec = dict(method="pid_lagrangian", cost_limit=2.0, kp=0.0, ki=0.1)
+    wound, clipped = Multiplier(ConstraintSpec(**spec)), Multiplier(ConstraintSpec(**spec, integral_clip=2.0))
+    # five rollouts of an untrained policy at 600 s over rated: unclipped I = 5 x 598 = 2,990 -> lambda 299 (held at
+    # lambda_max 100 by the anti-windup clamp, I = 1,000); clipped I = 5 x 2 = 10 -> lambda 1.0
+    for _ in range(5):
+        wound.update(600.0), clipped.update(600.0)
+    assert (wound.value, clipped.value) == pytest.approx((100.0, 1.0))
+    # then a safe policy (cost 0, e = -2): the clipped one is back at 0 after five rollouts, the wound-up one has
+    # fallen by 5 x 0.1 x 2 = 1.0 only
+    for _ in range(5):
+        wound.update(0.0), clipped.update(0.0)
+    assert (wound.value, clipped.value) == pytest.approx((99.0, 0.0))
+
+
+def test_the_integral_clip_leaves_the_plain_lagrangian_alone():
+    plain = Multiplier(ConstraintSpec(method="lagrangian", cost_limit=2.0, lambda_lr=0.1, integral_clip=1.0))
+    assert plain.update(12.0) == pytest.approx(1.0)  # 0.1 x (12 - 2), unclipped
+
+
 def test_the_pid_multiplier_smooths_the_cost_and_starts_at_lambda_init():
     m = Multiplier(ConstraintSpec(method="pid_lagrangian", cost_limit=0.0, kp=0.0, ki=0.5, ema=0.5, lambda_init=1.0))
     assert m.value == 1.0

@@ -142,7 +142,11 @@ class ConstraintSpec(Frozen):
 
     method: 'lagrangian' (lambda <- max(0, lambda + lr (J_C - d)) after each rollout) or 'pid_lagrangian'
     (Stooke et al. 2020: lambda = max(0, kp e + ki int e + kd max(0, dJ_C)), e = J_C - d, with the cost
-    smoothed by an EMA of factor ``ema``); cost_limit d (s per episode); lambda_init; cost_gamma and
+    smoothed by an EMA of factor ``ema``); integral_clip (s, PID only): the error summed into the integral clipped
+    to +-integral_clip (null: unclipped). The error is bounded below by -d (a cost is never negative) but not above,
+    so an unclipped integral winds up by hundreds of seconds a rollout while an untrained policy overloads the shaft
+    and unwinds by at most d a rollout afterwards; integral_clip = d makes it fall as fast as it rose, the P term
+    still answering a large violation at once. cost_limit d (s per episode); lambda_init; cost_gamma and
     cost_gae_lambda for the cost advantages; cost_vf_lr and cost_vf_epochs for the cost critic.
     per: 'all' (one multiplier, the constraint on the mean over every episode of the training mix) or 'beaufort'
     (one multiplier per Beaufort number of the episode's weather, each from its own episodes: the constraint held
@@ -157,6 +161,7 @@ class ConstraintSpec(Frozen):
     kp: NonNegative = 0.0
     ki: NonNegative = 0.01
     kd: NonNegative = 0.0
+    integral_clip: Optional[Positive] = None
     ema: Fraction = 0.0
     lambda_max: Positive = 100.0
     cost_gamma: Annotated[float, Field(gt=0, le=1)] = 0.99

@@ -11,8 +11,8 @@ cost being the seconds the shaft torque is above rated. Lagrangian relaxation (R
   seconds per episode), kept separate until this mix;
 * the multiplier after each rollout from the measured mean cost of the episodes that ended in it
   (``Multiplier``): plain, lambda <- max(0, lambda + lr (J_C - d)), or PID (Stooke, Achiam, Abbeel 2020),
-  lambda = max(0, kp e + ki I + kd max(0, J_C - J_C,prev)), I <- max(0, I + e), e = J_C - d; the measured cost
-  optionally smoothed by an EMA. A rollout in which no episode ended leaves lambda where it is.
+  lambda = max(0, kp e + ki I + kd max(0, J_C - J_C,prev)), I <- max(0, I + clip(e, +-integral_clip)),
+  e = J_C - d; the measured cost optionally smoothed by an EMA. A rollout in which no episode ended leaves lambda where it is.
 * with ``per: beaufort`` one multiplier per Beaufort number of the episode's weather (``Multipliers``): each
   updated from the episodes of its own sea state, and each step's cost advantage weighted by the multiplier of
   its episode's sea state, so the constraint holds in each BF rather than on the mean of the mix (a policy that is
@@ -56,7 +56,8 @@ class Multiplier:
         a = self.spec.ema
         self.smoothed = episode_cost if self.smoothed is None else a * self.smoothed + (1.0 - a) * episode_cost
         error = self.smoothed - self.spec.cost_limit
-        self.integral = max(0.0, self.integral + error)
+        clip = self.spec.integral_clip if self.spec.method == "pid_lagrangian" else None
+        self.integral = max(0.0, self.integral + (error if clip is None else float(np.clip(error, -clip, clip))))
         if self.ki > 0:  # anti-windup: no integral beyond what lambda_max needs
             self.integral = min(self.integral, self.spec.lambda_max / self.ki)
         rise = 0.0 if self.previous is None else max(0.0, self.smoothed - self.previous)

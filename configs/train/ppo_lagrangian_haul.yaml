@@ -48,7 +48,11 @@ policy: {net_arch: [64, 64], activation: tanh, log_std_init: -0.5}
 hyperparameters: {learning_rate: 3.0e-4, n_steps: 256, batch_size: 4096, n_epochs: 10, gamma: 0.998, gae_lambda: 0.95,
                   clip_range: 0.2, ent_coef: 0.0, vf_coef: 0.5, max_grad_norm: 0.5}
 normalize: {observations: true, rewards: true}
-constraint: {method: pid_lagrangian, cost_limit: 2.0, lambda_init: 0.5, kp: 0.05, ki: 0.005, kd: 0.0, ema: 0.5,
-             lambda_max: 100.0, cost_gamma: 0.99, cost_gae_lambda: 0.95, cost_vf_lr: 1.0e-3, cost_vf_epochs: 5}
+# The integral's error clipped to +-2 s (the cost limit): unclipped (ki 0.005, as ppo_lagrangian.yaml) the first
+# rollouts' ~600 s an episode over rated wound lambda up to 20-22 and a cost of 0 unwound it by 0.01 a rollout, so it
+# stayed there for the rest of a 10 M-step run (docs/training.md); clipped, lambda's integral part moves by at most
+# ki x 2 = 0.1 a rollout either way and the P term (0.05 per s of excess) answers a large violation at once.
+constraint: {method: pid_lagrangian, cost_limit: 2.0, lambda_init: 0.5, kp: 0.05, ki: 0.05, kd: 0.0, ema: 0.5,
+             integral_clip: 2.0, lambda_max: 100.0, cost_gamma: 0.99, cost_gae_lambda: 0.95, cost_vf_lr: 1.0e-3, cost_vf_epochs: 5}
 # 40 validation episodes (seeds 900000-900039), each entry its share by ships: 9, 5, 5, 5, 3, 3, 5, 5
 evaluation: {episodes: 40, first_seed: 900000, every_steps: 500000, settle_s: 60}
