@@ -26,6 +26,7 @@ probe's error if one ended it; and the controllers left out with the reason), ru
 table.md (the printed table: TABLE_METRICS, the task's (gear's) and the ship's RMS cross-track, the trawl-speed error,
 success, the engine's overload as time, integral, peak and p99 load, thruster energy, return, settled start; the
 steady and max cross-track, the log-speed error and the propeller's peak torque are in the CSV/JSON files) and
+mirror.csv / mirror.json and a section of table.md for a suite with mirror pairs (agents.mirror), and
 trajectories.npz (every episode's time series, keyed ``<controller>/<episode index>/<field>``: the Trajectory's
 series, agents.metrics.SERIES, and the ship's north_m, east_m, along_m).
 """
@@ -43,6 +44,7 @@ from typing import Any, Optional, Sequence
 import numpy as np
 
 from .metrics import METRIC_LABELS, METRIC_NAMES, SERIES
+from .mirror import TOLERANCE, mirror_rows, mirror_table
 from .runner import ControllerRun
 from .stats import stratified_bootstrap
 from .suite import Suite
@@ -247,6 +249,12 @@ def write(out: Path, suite: Suite, runs: Sequence[ControllerRun], skipped: dict[
     _write_json(out / "run.json", {"suite": suite.config.model_dump(mode="json"), "suite_file": suite.source,
                                    **_env_configs(suite), "command": command,
                                    "machine": machine(), "episodes_per_controller": len(suite.episodes)})
+    mirrors = mirror_rows(runs, suite)
+    if mirrors:
+        _write_csv(out / "mirror.csv", mirrors)
+        _write_json(out / "mirror.json", {"tolerance": TOLERANCE, "rows": mirrors})
+        table += "\n\nMirror pairs (agents.mirror: each seed's episode and its mirror image; ratio larger / smaller):\n\n"
+        table += mirror_table(mirrors)
     (out / "table.md").write_text(table + "\n", encoding="utf-8")
     series = {}
     for run in runs:

@@ -152,7 +152,8 @@ def _run_batch(loaded: LoadedSpec, suite: Suite, batch: Sequence[Episode], run: 
     ctx = ControllerContext.from_env(venv)
     controller = make(loaded, ctx)
     seeds = [e.seed for e in batch]
-    obs, reset_info = venv.reset(seed=seeds, options={"weather": [e.weather for e in batch]})
+    obs, reset_info = venv.reset(seed=seeds, options={"weather": [e.weather for e in batch],
+                                                      "mirror_start": [e.mirror_start for e in batch]})
     settled = np.asarray(reset_info.get("settled", np.ones(n, dtype=bool)), dtype=bool)
     controller.reset(n, seeds)
     core = venv.core
@@ -224,7 +225,7 @@ def probe_one_ship(loaded: LoadedSpec, suite: Suite, calls: int = ONE_SHIP_CALLS
     venv = TrackKeepingVectorEnv(1, config=part.env_config)
     ctx = ControllerContext.from_env(venv)
     controller = make(loaded, ctx)
-    obs, _ = venv.reset(seed=[episode.seed], options={"weather": [episode.weather]})
+    obs, _ = venv.reset(seed=[episode.seed], options={"weather": [episode.weather], "mirror_start": [episode.mirror_start]})
     controller.reset(1, [episode.seed])
     info = reset_instruments(venv)
     times: list[float] = []

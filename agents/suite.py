@@ -14,6 +14,12 @@
     steady_s: 300                  # the steady RMS cross-track starts after this time (past the start transient)
     max_batch: 64                  # ships stepped together in one vector env
 
+A direction may name the one it mirrors about the track (a straight track only: the line's course chi, every angle
+a' = 2 chi - a, to 1e-6 deg): ``port_beam: {wind_deg: 270, waves_deg: 270, current_deg: 270, mirror_of: beam}``.
+Its episodes start mirrored (the env's reset option ``mirror_start``: the seed's offset and heading offset
+negated), so each seed's pair of episodes are mirror images of each other and a symmetric controller on the
+symmetric ship scores the same in both; agents.mirror compares them (mirror.csv).
+
 The suite expands to episodes: every scenario x direction x seed, the same for every controller (a paired
 comparison). A scenario x direction pair is a *case* (the stratum of the bootstrap); the seed draws the
 initial offset and heading and the gusts (the env's seeding: the same seed, the same draws). Unknown keys,
@@ -57,6 +63,7 @@ class Directions(Frozen):
     wind_deg: Degrees
     waves_deg: Degrees
     current_deg: Degrees
+    mirror_of: Optional[str] = None  # another direction of the suite whose weather this one mirrors (module docstring)
 
 
 class SuiteConfig(Frozen):
@@ -97,8 +104,8 @@ class CompositeConfig(Frozen):
 
 
 class Episode(NamedTuple):
-    """One episode of a suite: its index, case (scenario x direction), Beaufort number, seed, weather override and,
-    in a composite suite, its condition."""
+    """One episode of a suite: its index, case (scenario x direction), Beaufort number, seed, weather override,
+    in a composite suite its condition, and whether it starts mirrored (its direction mirrors another)."""
 
     index: int
     case: str  # "<scenario>/<direction>"; in a composite suite "<condition>/<scenario>/<direction>"
@@ -108,6 +115,7 @@ class Episode(NamedTuple):
     seed: int
     weather: dict  # the env's reset option for this ship (envs: reset(options={"weather": [...]}))
     condition: Optional[str] = None  # the part of a composite suite it belongs to (None in a plain suite)
+    mirror_start: bool = False  # the env's reset option mirror_start (its direction has mirror_of)
 
 
 class Suite(NamedTuple):
@@ -171,8 +179,33 @@ def _episodes(cfg: SuiteConfig) -> list[Episode]:
                 if d is not None:
                     weather.update(wind_from_deg=d.wind_deg % 360.0, wave_from_deg=d.waves_deg % 360.0,
                                    current_from_deg=d.current_deg % 360.0)
-                out.append(Episode(len(out), f"{scenario}/{dname}", scenario, beaufort[scenario], dname, seed, weather))
+                out.append(Episode(len(out), f"{scenario}/{dname}", scenario, beaufort[scenario], dname, seed, weather,
+                                   mirror_start=d is not None and d.mirror_of is not None))
     return out
+
+
+def _check_mirrors(cfg: SuiteConfig, env_config: EnvConfig, source: str) -> None:
+    """Each ``mirror_of`` names another, unmirrored direction whose angles it mirrors about a straight track."""
+    if cfg.directions == "random":
+        return
+    for name, d in cfg.directions.items():
+        if d.mirror_of is None:
+            continue
+        key = f"{source}: key 'directions.{name}.mirror_of'"
+        other = cfg.directions.get(d.mirror_of)
+        if other is None or other.mirror_of is not None or d.mirror_of == name:
+            raise ConfigError(f"{key}: expected another direction of this suite that mirrors none itself, got "
+                              f"{d.mirror_of!r} (directions: {list(cfg.directions)})")
+        if env_config.track.kind != "straight":
+            raise ConfigError(f"{key}: a mirror pair needs a straight track (the env's is {env_config.track.kind!r}: "
+                              f"its turns go one way in both)")
+        chi = env_config.track.course_deg
+        for angle in ("wind_deg", "waves_deg", "current_deg"):
+            expected = (2.0 * chi - getattr(other, angle)) % 360.0
+            gap = abs((getattr(d, angle) - expected + 180.0) % 360.0 - 180.0)
+            if gap > 1e-6:
+                raise ConfigError(f"{key}: {angle} {getattr(d, angle):g} does not mirror {d.mirror_of}'s "
+                                  f"{getattr(other, angle):g} about the track's course {chi:g} deg (expected {expected:g})")
 
 
 def parse_suite(data: Any, source: str = "<dict>", base_dir: Optional[Path] = None) -> Suite:
@@ -188,6 +221,7 @@ def parse_suite(data: Any, source: str = "<dict>", base_dir: Optional[Path] = No
         except ConfigError as exc:
             raise ConfigError(f"{source}: key 'scenarios.{i}': {exc}") from None
     env_config = _env_config(cfg, source)
+    _check_mirrors(cfg, env_config, source)
     return Suite(cfg, source, env_config, _episodes(cfg))
 
 

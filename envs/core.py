@@ -215,10 +215,13 @@ class TrackKeepingCore:
         """Give ship ``ship`` a new generator from ``seed`` (None: fresh entropy)."""
         self.rngs[ship], _ = seeding.np_random(seed)
 
-    def reset(self, ships: np.ndarray, fixed: list[dict | None] | None = None) -> dict[str, np.ndarray]:
+    def reset(self, ships: np.ndarray, fixed: list[dict | None] | None = None,
+              mirror: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """Start a new episode for the ships (indices (M,)); returns their reset info. Observations in ``self.obs``.
 
-        ``fixed``: per ship a fixed-weather mapping or None (envs.weather.FIXED_KEYS), or None for all."""
+        ``fixed``: per ship a fixed-weather mapping or None (envs.weather.FIXED_KEYS), or None for all.
+        ``mirror``: per ship whether its drawn start offset and heading offset are negated (the start mirrored
+        about the track; the draws and everything else as without), or None for none."""
         ships = np.asarray(ships, dtype=np.intp).reshape(-1)
         m = ships.size
         if m == 0:
@@ -228,6 +231,12 @@ class TrackKeepingCore:
                 raise ValueError(f"reset option 'weather': expected one mapping (or None) per ship ({m}), got {len(fixed)}")
             for f in fixed:
                 self.weather.check_fixed(f)
+        sign = np.ones(m)
+        if mirror is not None:
+            mirror = np.asarray(mirror, dtype=bool).reshape(-1)
+            if mirror.size != m:
+                raise ValueError(f"reset option 'mirror_start': expected one bool per ship ({m}), got {mirror.size}")
+            sign[mirror] = -1.0
         cross0, dpsi = np.empty(m), np.empty(m)
         spread = self.config.initial
         for j, i in enumerate(ships):  # per-episode draws from each ship's own generator, in a fixed order
@@ -237,6 +246,7 @@ class TrackKeepingCore:
             self.weather.reset(int(i), rng, None if fixed is None else fixed[j])
             cross0[j] = rng.uniform(-spread.cross_track_m, spread.cross_track_m)
             dpsi[j] = math.radians(rng.uniform(-spread.heading_deg, spread.heading_deg))
+        cross0, dpsi = sign * cross0, sign * dpsi
         x0, y0, chi0 = self.track.pose_at_start()
         env = self.weather.env[ships]
         self.schedule.set(ships, env[:, ENV_IDX["current_north"]], env[:, ENV_IDX["current_east"]])

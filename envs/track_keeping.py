@@ -33,17 +33,25 @@ from .core import TrackKeepingCore
 from .overlays import OverlayHost, Overlays
 
 _SHIP = np.zeros(1, dtype=np.intp)
-RESET_OPTIONS = ("weather",)
+RESET_OPTIONS = ("weather", "mirror_start")
 
 
-def check_options(options: Optional[dict]) -> Optional[Any]:
-    """The ``weather`` reset option (envs.weather.FIXED_KEYS; None if absent); any other option is refused."""
+def check_options(options: Optional[dict]) -> tuple[Optional[Any], Optional[Any]]:
+    """The reset options ``weather`` (envs.weather.FIXED_KEYS) and ``mirror_start`` (a bool, or one per ship: the
+    seed's start offset and heading offset drawn as usual and then negated, so that a seed's episode in weather
+    mirrored about the track starts as the mirror image of the same seed's; a straight track's mirror pair is then
+    exact), each None if absent; any other option is refused."""
     if not options:
-        return None
+        return None, None
     unknown = sorted(set(options) - set(RESET_OPTIONS))
     if unknown:
         raise ValueError(f"reset options: unknown keys {unknown}; supported: {list(RESET_OPTIONS)}")
-    return options.get("weather")
+    mirror = options.get("mirror_start")
+    if mirror is not None:
+        flags = [mirror] if isinstance(mirror, (bool, np.bool_)) else list(mirror)
+        if not all(isinstance(f, (bool, np.bool_)) for f in flags):
+            raise ValueError(f"reset option 'mirror_start': expected a bool or one bool per ship, got {mirror!r}")
+    return options.get("weather"), mirror
 
 
 def info_row(info: dict[str, Any], i: int) -> dict[str, Any]:
@@ -91,11 +99,13 @@ class TrackKeepingEnv(OverlayHost, LimitedSpec, gym.Env[np.ndarray, np.ndarray])
         self.overlays = Overlays(1)
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None) -> tuple[np.ndarray, dict]:
-        """A new episode; ``options={"weather": {...}}`` fixes its weather (envs.weather.FIXED_KEYS, any subset)."""
+        """A new episode; ``options={"weather": {...}}`` fixes its weather (envs.weather.FIXED_KEYS, any subset),
+        ``options={"mirror_start": True}`` mirrors the seed's start about the track (``check_options``)."""
         super().reset(seed=seed)
-        fixed = check_options(options)
+        fixed, mirror = check_options(options)
         self.core.rngs[0] = self.np_random
-        info = info_row(self.core.reset(_SHIP, None if fixed is None else [fixed]), 0)
+        info = info_row(self.core.reset(_SHIP, None if fixed is None else [fixed],
+                                        None if mirror is None else np.atleast_1d(mirror)), 0)
         self._forget()
         if self.render_mode == "human":
             self.render()

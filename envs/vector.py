@@ -141,16 +141,19 @@ class TrackKeepingVectorEnv(OverlayHost, LimitedSpec, VectorEnv):
     def reset(self, *, seed: Union[int, Sequence[Optional[int]], None] = None,
               options: Optional[dict] = None) -> tuple[np.ndarray, dict[str, Any]]:
         """Reset every ship (seeding as described in the module docstring); ``options={"weather": [mapping or None per
-        ship]}`` (or one mapping for all) fixes the weather of the episodes (envs.weather.FIXED_KEYS)."""
+        ship]}`` (or one mapping for all) fixes the weather of the episodes (envs.weather.FIXED_KEYS);
+        ``options={"mirror_start": [bool per ship]}`` (or one bool) mirrors their starts (envs.track_keeping.check_options)."""
         seeds = self._seeds(seed)
         super().reset(seed=seeds[0] if isinstance(seed, (int, np.integer)) else None)
-        fixed = check_options(options)
+        fixed, mirror = check_options(options)
         if isinstance(fixed, dict):
             fixed = [fixed] * self.num_envs
+        if mirror is not None:
+            mirror = np.broadcast_to(np.asarray(mirror, dtype=bool), (self.num_envs,)) if np.ndim(mirror) == 0 else mirror
         for i, s in enumerate(seeds):
             if s is not None:
                 self.core.seed(i, s)
-        info = self.core.reset(np.arange(self.num_envs), None if fixed is None else list(fixed))
+        info = self.core.reset(np.arange(self.num_envs), None if fixed is None else list(fixed), mirror)
         self._forget()
         self._pending = np.zeros(self.num_envs, dtype=bool)
         return self.core.obs.copy(), with_masks(info, np.ones(self.num_envs, dtype=bool))
