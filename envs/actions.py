@@ -36,6 +36,14 @@ ACTION_TABLE = (  # name, command, mapping of a in [-1, 1]
                                                                     "thrust lags 5 s"),
 )
 ACTION_NAMES_ALL = tuple(row[0] for row in ACTION_TABLE)
+ACTION_MIRROR = {"rudder": -1.0, "rpm": 1.0, "thrust_ahead": 1.0, "thrust_starboard": -1.0}
+"""Each component's sign in the port-starboard mirror image (envs.observations.MIRROR): the rudder and the force to
+starboard change sign, the rpm and the force ahead do not."""
+
+
+def action_mirror(names: tuple[str, ...]) -> tuple[float, ...]:
+    """ACTION_MIRROR of the components ``names`` (``action_names``), in order."""
+    return tuple(ACTION_MIRROR[name] for name in names)
 
 
 def action_names(spec: ActionSpec) -> tuple[str, ...]:

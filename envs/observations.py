@@ -31,48 +31,55 @@ class Field:
     normalised: str
     scale: Union[float, str]  # a number (SI) or a SCALES name
     centre: Union[float, str] = 0.0
+    mirror: float = 1.0  # the column's sign in the port-starboard mirror image of the ship's situation (MIRROR)
 
 
 FIELDS: tuple[Field, ...] = (
     Field("cross_track", "the ship's (midships) cross-track error e, > 0 to starboard of its leg", "m",
-          "e / corridor half-width (default 2 L = 157 m; +-1 = corridor edge)", "corridor"),
+          "e / corridor half-width (default 2 L = 157 m; +-1 = corridor edge)", "corridor", mirror=-1.0),
     Field("along_track", "the task point's (the gear's, or the ship's with task.reference ship) along-track position s "
           "against the planned schedule s_plan (envs.schedule: the track at the slowest acceptable speed, 0.75 x 3 kn, "
           "over the ground as planned, without the current nobody measures); >= 0: ahead of the plan", "m",
           "(s - s_ref) / along_track_scale_m (default: the track length, so -1 = stopped at the start when time is up)",
           "along_scale"),
-    Field("heading_error", "heading minus track course, wrapped", "rad", "/ pi", math.pi),
+    Field("heading_error", "heading minus track course, wrapped", "rad", "/ pi", math.pi, mirror=-1.0),
     Field("speed_through_water", "surge speed through the water u_w (log)", "m/s", "u_w / V_trawl - 1 (V_trawl default 3 kn)",
           "speed", "speed"),
     Field("sog_along_track", "ground velocity along the track (GNSS)", "m/s", "/ V_trawl - 1", "speed", "speed"),
-    Field("sog_cross_track", "ground velocity across the track, > 0 to starboard", "m/s", "/ V_trawl", "speed"),
-    Field("yaw_rate", "rate of turn r", "rad/s", "/ 2 deg/s", YAW_RATE_SCALE),
-    Field("rudder", "rudder angle delta", "rad", "/ rudder max (35 deg)", "rudder_max"),
+    Field("sog_cross_track", "ground velocity across the track, > 0 to starboard", "m/s", "/ V_trawl", "speed", mirror=-1.0),
+    Field("yaw_rate", "rate of turn r", "rad/s", "/ 2 deg/s", YAW_RATE_SCALE, mirror=-1.0),
+    Field("rudder", "rudder angle delta", "rad", "/ rudder max (35 deg)", "rudder_max", mirror=-1.0),
     Field("rpm", "propeller rate n", "rev/s", "(n - centre of rpm_range) / half of rpm_range", "n_half", "n_mid"),
     Field("shaft_torque", "shaft torque ratio Q / Q_rated", "-", "(Q / Q_rated - 1) / 0.25 (0 = rated)", TORQUE_BAND, 1.0),
-    Field("thruster_azimuth_sin", "sin of the thruster force direction (clockwise from ahead)", "-", "as is", 1.0),
+    Field("thruster_azimuth_sin", "sin of the thruster force direction (clockwise from ahead)", "-", "as is", 1.0, mirror=-1.0),
     Field("thruster_azimuth_cos", "cos of the thruster force direction", "-", "as is", 1.0),
     Field("thruster_thrust", "thruster thrust T", "N", "T / T_max (175 kN effective)", "max_thrust"),
     Field("apparent_wind_speed", "anemometer: apparent wind speed (true wind of the interval just ended, gusts included)",
           "m/s", "/ 25 m/s", WIND_SCALE),
-    Field("apparent_wind_sin", "sin of the apparent wind direction (coming from, body axes, + from starboard)", "-", "as is", 1.0),
+    Field("apparent_wind_sin", "sin of the apparent wind direction (coming from, body axes, + from starboard)", "-", "as is", 1.0, mirror=-1.0),
     Field("apparent_wind_cos", "cos of the apparent wind direction (1 = from ahead)", "-", "as is", 1.0),
     Field("waypoint_distance", "the ship's distance along the track to its next waypoint, saturated at waypoint_distance_scale_m", "m",
           "min(d, D) / D, D = waypoint_distance_scale_m (default 500 m): 1 far from the waypoint, 0 at it (and past the last)", "waypoint_scale"),
-    Field("next_turn", "course change at the ship's next waypoint, > 0 to starboard (0 at the last)", "rad", "/ pi", math.pi),
+    Field("next_turn", "course change at the ship's next waypoint, > 0 to starboard (0 at the last)", "rad", "/ pi", math.pi, mirror=-1.0),
     Field("gear_cross_track", "the gear's cross-track error, > 0 to starboard of its leg (trawl positioning)", "m",
-          "/ corridor half-width", "corridor"),
+          "/ corridor half-width", "corridor", mirror=-1.0),
     Field("gear_aft", "the gear's distance aft of the towing point along the ship's centreline (trawl positioning)", "m",
           "/ warp length out - 1 (0 = one warp length astern)", "warp", "warp"),
     Field("gear_starboard", "the gear's distance to starboard of the ship's centreline line (trawl positioning)", "m",
-          "/ warp length out", "warp"),
+          "/ warp length out", "warp", mirror=-1.0),
     Field("trawl_speed", "the gear's speed through the water (flow sensor in the trawl)", "m/s", "/ V_trawl - 1",
           "speed", "speed"),
-    Field("transverse_log", "sway speed through the water v_w, > 0 to starboard (two-axis log)", "m/s", "/ V_trawl", "speed"),
+    Field("transverse_log", "sway speed through the water v_w, > 0 to starboard (two-axis log)", "m/s", "/ V_trawl", "speed", mirror=-1.0),
     Field("engine_load", "engine load ratio L = (Q_prop + Q_PTO) / Q_rated, the thruster's shaft generator included", "-",
           "(L - 1) / 0.25 (0 = rated)", TORQUE_BAND, 1.0),
 )
 NAMES = tuple(f.name for f in FIELDS)
+MIRROR = tuple(f.mirror for f in FIELDS)
+"""Each column's sign when the ship's situation is mirrored port to starboard (track, weather, gear and ship): -1 for
+the quantities that are > 0 to starboard (cross-track errors, the heading error, the rate of turn, the rudder, sway
+and transverse speeds, the starboard components of the thruster's and the wind's directions, the next turn), +1 for
+the rest (speeds ahead, rpm, torque, loads, the wind speed, distances). The ship is symmetric to within its
+propeller, so a policy that is right on one side is right on the other with these signs (agents.training.symmetric)."""
 
 
 SCALES = ("speed", "corridor", "along_scale", "waypoint_scale", "rudder_max", "n_mid", "n_half", "max_thrust", "warp", "clip")

@@ -81,11 +81,14 @@ class EnvSource(Frozen):
 
 
 class PolicySpec(Frozen):
-    """Network: hidden layer sizes (shared shape for actor and critics), activation, initial log std (PPO)."""
+    """Network: hidden layer sizes (shared shape for actor and critics), activation, initial log std (PPO);
+    mirror_symmetric (PPO only): the policy port-starboard equivariant by construction and the observation
+    statistics symmetric (agents.training.symmetric)."""
 
     net_arch: list[Count] = Field(default_factory=lambda: [64, 64], min_length=1)
     activation: Literal["tanh", "relu"] = "tanh"
     log_std_init: float = 0.0
+    mirror_symmetric: bool = False
 
 
 class NormalizeSpec(Frozen):

@@ -52,6 +52,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 from torch import nn
 
 from envs import observations
+from envs.actions import action_mirror, action_names
 from envs.config import EnvConfig
 from envs.mixture import MixtureVecEnv
 from envs.sb3 import TrackKeepingSB3VecEnv
@@ -61,6 +62,7 @@ from .callbacks import Carry, Checkpointer, CurveLogger, ValidationCallback, Wal
 from .config import EnvPart, PPOConfig, SACConfig, TD3Config, env_parts, validation_seeds
 from .evaluation import time_to_target
 from .lagrangian import PPOLagrangian
+from .symmetric import MirroredRunningMeanStd, MirrorSymmetricPolicy
 from .runfolder import (MODEL_FILE, NORMALIZER_FILE, REPLAY_FILE, RESUME_OVERRIDES, ResumePoint, changed_keys,
                         check_new_run_folder, copy_best, find_resume_point, remaining_steps, restore_files,
                         write_checkpoint, write_config)
@@ -106,6 +108,8 @@ def build_env(cfg: AnyConfig, n_envs: Optional[int] = None, normalizer: Optional
     gamma = cfg.hyperparameters.gamma
     norm = VecNormalize(monitor, norm_obs=cfg.normalize.observations, norm_reward=cfg.normalize.rewards,
                         clip_obs=cfg.normalize.clip_obs, clip_reward=cfg.normalize.clip_reward, gamma=gamma)
+    if cfg.policy.mirror_symmetric:
+        norm.obs_rms = MirroredRunningMeanStd(observations.MIRROR)
     return norm, monitor, shield
 
 
@@ -115,11 +119,19 @@ def build_model(cfg: AnyConfig, env, tensorboard_log: Optional[str] = None) -> B
     hp = cfg.hyperparameters.model_dump()
     common = dict(seed=cfg.seed, device="cpu", verbose=0, tensorboard_log=tensorboard_log)
     if isinstance(cfg, PPOConfig):
-        kwargs = dict(policy_kwargs=dict(net_arch=dict(pi=arch, vf=arch), activation_fn=act,
-                                         log_std_init=cfg.policy.log_std_init), **hp, **common)
+        policy_kwargs: dict[str, Any] = dict(net_arch=dict(pi=arch, vf=arch), activation_fn=act,
+                                             log_std_init=cfg.policy.log_std_init)
+        policy: Any = "MlpPolicy"
+        if cfg.policy.mirror_symmetric:
+            policy = MirrorSymmetricPolicy
+            policy_kwargs.update(obs_mirror=list(observations.MIRROR), act_mirror=list(action_mirror(action_names(env_config(cfg).actions))))
+        kwargs = dict(policy_kwargs=policy_kwargs, **hp, **common)
         if cfg.constraint is not None:
-            return PPOLagrangian("MlpPolicy", env, constraint=cfg.constraint, cost_net_arch=arch, **kwargs)
-        return PPO("MlpPolicy", env, **kwargs)
+            return PPOLagrangian(policy, env, constraint=cfg.constraint, cost_net_arch=arch, **kwargs)
+        return PPO(policy, env, **kwargs)
+    if cfg.policy.mirror_symmetric:
+        raise ConfigError(f"key 'policy.mirror_symmetric': PPO's policies only (agents.training.symmetric), not "
+                          f"{type(cfg).__name__.removesuffix('Config')}'s")
     policy_kwargs = dict(net_arch=arch, activation_fn=act)
     if isinstance(cfg, SACConfig):
         return SAC("MlpPolicy", env, policy_kwargs=policy_kwargs, **hp, **common)
