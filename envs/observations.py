@@ -72,6 +72,11 @@ FIELDS: tuple[Field, ...] = (
     Field("transverse_log", "sway speed through the water v_w, > 0 to starboard (two-axis log)", "m/s", "/ V_trawl", "speed", mirror=-1.0),
     Field("engine_load", "engine load ratio L = (Q_prop + Q_PTO) / Q_rated, the thruster's shaft generator included", "-",
           "(L - 1) / 0.25 (0 = rated)", TORQUE_BAND, 1.0),
+    Field("gear_waypoint_distance", "the gear's distance along its leg to its next waypoint, saturated at "
+          "waypoint_distance_scale_m (the plotter: the gear's position against the track's corners)", "m",
+          "min(d, D) / D, as waypoint_distance", "waypoint_scale"),
+    Field("gear_next_turn", "course change at the gear's next waypoint, > 0 to starboard (0 at the last): the ship "
+          "passes a corner a warp length before its gear does", "rad", "/ pi", math.pi, mirror=-1.0),
 )
 NAMES = tuple(f.name for f in FIELDS)
 MIRROR = tuple(f.mirror for f in FIELDS)
@@ -128,6 +133,8 @@ def physical(xp, s: dict, sig: dict, frame: dict, gear_frame: dict, gear_body: t
         "trawl_speed": sig["trawl_speed"],
         "transverse_log": sig["v_water"],
         "engine_load": sig["engine_load_ratio"],
+        "gear_waypoint_distance": xp.fmin(xp.fmax(gear_frame["to_go"], 0.0), c["waypoint_scale"]),
+        "gear_next_turn": gear_frame["next_turn"] + 0.0 * u,
     }
 
 

@@ -57,13 +57,13 @@ def test_autoreset_step_reset_info_keeps_its_types():
 
 # ------------------------------------------------------------------------------------------- observations
 def test_decode_refuses_a_wrong_shape_naming_it():
-    """observations.decode takes (N, 24) observations: a 1-D row or a row with a column too many or too few is
+    """observations.decode takes (N, 26) observations: a 1-D row or a row with a column too many or too few is
     refused with a ValueError that says the shape expected and the shape given."""
     from envs.observations import NAMES, decode
 
-    assert len(NAMES) == 24
-    for shape in ((24,), (2, 23), (2, 25)):
-        with pytest.raises(ValueError, match=rf"^obs must have shape \(N, 24\), got {re.escape(str(shape))}$"):
+    assert len(NAMES) == 26
+    for shape in ((26,), (2, 25), (2, 27)):
+        with pytest.raises(ValueError, match=rf"^obs must have shape \(N, 26\), got {re.escape(str(shape))}$"):
             decode(np.zeros(shape), {})
 
 
@@ -187,7 +187,7 @@ def test_same_step_autoreset_marks_the_final_observation_and_info():
     *_, truncated, info = venv.step(np.zeros((2, 4)))
     assert truncated.tolist() == [True, True]
     assert info["_final_obs"].tolist() == [True, True] and info["_final_info"].tolist() == [True, True]
-    assert info["final_obs"].dtype == object and info["final_obs"][0].shape == (24,)
+    assert info["final_obs"].dtype == object and info["final_obs"][0].shape == (26,)
     assert info["final_info"]["_cost"].tolist() == [True, True]
     assert info["final_info"]["time_s"].tolist() == [1.0, 1.0]  # one control interval of 1 s
 
@@ -202,16 +202,16 @@ def test_sb3_adapter_defaults_to_one_ship():
 
 
 def test_vector_env_spaces_metadata_and_refused_modes():
-    """A vector env of 3 ships: batched spaces (3, 4) and (3, 24); its own metadata says its autoreset mode (gymnasium's
+    """A vector env of 3 ships: batched spaces (3, 4) and (3, 26); its own metadata says its autoreset mode (gymnasium's
     wrappers read it), the class keeps NEXT_STEP; an unsupported render or autoreset mode is refused naming it."""
     from gymnasium.vector import AutoresetMode
 
     from envs import TrackKeepingVectorEnv
 
     venv = TrackKeepingVectorEnv(3, autoreset_mode="SameStep")
-    assert venv.action_space.shape == (3, 4) and venv.observation_space.shape == (3, 24)
+    assert venv.action_space.shape == (3, 4) and venv.observation_space.shape == (3, 26)
     assert venv.single_action_space.low.tolist() == [-1.0] * 4 and venv.single_action_space.high.tolist() == [1.0] * 4
-    assert venv.single_observation_space.low.tolist() == [-5.0] * 24  # the default clip
+    assert venv.single_observation_space.low.tolist() == [-5.0] * 26  # the default clip
     assert venv.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP
     assert TrackKeepingVectorEnv.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
     with pytest.raises(ValueError, match=r"^render_mode must be one of \['rgb_array'\] or None, got 'human'$"):

@@ -62,12 +62,13 @@ def test_the_controller_acts_as_the_trained_model_behind_its_shield(tmp_path, ru
         norm = pickle.load(fh)
     raw = np.clip(ctl.model.predict(norm.normalize_obs(obs), deterministic=True)[0], -1, 1)
     expected = ctl.shield.project_obs(raw, obs, context.scales).actions
-    np.testing.assert_array_equal(actions, expected)
+    # to float32 rounding: the controller's copy of the columns may take another BLAS kernel than ``obs`` itself
+    np.testing.assert_allclose(actions, expected, rtol=0, atol=1e-6)
     assert actions.dtype == np.float32 and actions.shape == (3, 4)
     assert ctl.last_decision_s.shape == (3,) and np.all(ctl.last_decision_s > 0)
     unshielded = make(spec_file(tmp_path, run_folder, shield={"enabled": False}), context)
     unshielded.reset(3)
-    np.testing.assert_array_equal(unshielded.act(obs, reset_instruments(env)), raw.astype(np.float32))
+    np.testing.assert_allclose(unshielded.act(obs, reset_instruments(env)), raw.astype(np.float32), rtol=0, atol=1e-6)
 
 
 def test_a_missing_policy_is_a_clear_error(tmp_path, context):

@@ -95,7 +95,7 @@ def test_predict_takes_a_batch_with_a_vector_env_info():
 def test_predict_refuses_a_wrong_observation_shape():
     env = gym.make("trawlgym/TrackKeeping-v0")
     pilot = agents.controller_for(env, "zero")
-    with pytest.raises(ValueError, match=r"obs must have shape \(24,\) or \(n, 24\)"):
+    with pytest.raises(ValueError, match=r"obs must have shape \(26,\) or \(n, 26\)"):
         pilot.predict(np.zeros(5), None)
 
 

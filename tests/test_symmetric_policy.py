@@ -55,17 +55,18 @@ def _assert_mirror_images(first: np.ndarray, second: np.ndarray) -> None:
 def test_the_mirror_signs_are_the_environment_s_mirror_image():
     first, second = _mirror_pair("trackkeeping", "trackkeeping", 60, np.array([0.4, 0.3, 0.2, 0.6]))
     _assert_mirror_images(first, second)
-    # every flipped column but the next turn (0 on a straight line) was away from 0, so its sign was tested
-    tested = (M < 0) & (np.array(observations.NAMES) != "next_turn")
+    # every flipped column but the next turns (0 on a straight line) was away from 0, so its sign was tested
+    tested = (M < 0) & ~np.isin(observations.NAMES, ("next_turn", "gear_next_turn"))
     largest = np.abs(first).max(axis=0)
     assert np.all(largest[tested] > 0.1), [n for n, x, t in zip(observations.NAMES, largest, tested) if t and x <= 0.1]
 
 
-def test_the_next_turn_s_sign_is_the_mirrored_dog_leg_s():
+def test_the_next_turns_signs_are_the_mirrored_dog_leg_s():
     first, second = _mirror_pair("trackkeeping_dogleg_starboard", "trackkeeping_dogleg_port", 30, np.array([0.1, 0.0, 0.0, 0.0]))
     _assert_mirror_images(first, second)
-    turn = observations.NAMES.index("next_turn")
-    assert first[0, turn] == pytest.approx(60.0 / 180.0, rel=1e-4) and second[0, turn] == pytest.approx(-60.0 / 180.0, rel=1e-4)
+    for name in ("next_turn", "gear_next_turn"):
+        turn = observations.NAMES.index(name)
+        assert first[0, turn] == pytest.approx(60.0 / 180.0, rel=1e-4) and second[0, turn] == pytest.approx(-60.0 / 180.0, rel=1e-4)
 
 
 def _tiny(symmetric: bool, algorithm: str = "ppo") -> dict:
