@@ -7,8 +7,9 @@ import math
 
 import numpy as np
 import pytest
+import yaml
 
-from agents.mirror import TOLERANCE, mirror_rows, ratio
+from agents.mirror import TOLERANCE, mirror_rows, mirror_table, ratio
 from agents.results import write
 from agents.runner import run_benchmark
 from agents.suite import load_suite, parse_suite
@@ -125,3 +126,56 @@ def test_a_suite_without_pairs_writes_no_mirror_files(tmp_path):
     runs = run_benchmark(["zero"], suite, progress=False)
     write(tmp_path, suite, runs, {}, "test")
     assert not (tmp_path / "mirror.csv").exists() and "Mirror pairs" not in (tmp_path / "table.md").read_text()
+
+
+class _Result:
+    """What agents.mirror reads of an episode's result: the episode and its metrics."""
+
+    def __init__(self, episode, rms: float, over: float) -> None:
+        self.episode, self.metrics = episode, {"rms_cross_track_m": rms, "time_over_rated_s": over}
+
+
+class _Run:
+    def __init__(self, name: str, episodes: list) -> None:
+        self.name, self.episodes = name, episodes
+
+
+def _fake_run(suite, values: dict) -> _Run:
+    """A run whose episodes have the metrics ``values[(direction, seed)]`` = (rms, over)."""
+    return _Run("fake", [_Result(e, *values[(e.direction, e.seed)]) for e in suite.episodes])
+
+
+def test_within_tolerance_by_hand():
+    suite = parse_suite(_suite({"beam": BEAM, "port": {"wind_deg": 270, "waves_deg": 300, "current_deg": 240,
+                                                      "mirror_of": "beam"}}) | {"seeds": [0, 1]}, "<pairs>")
+    edge = 8.0 * (1.0 + TOLERANCE)  # a ratio of exactly 1 + TOLERANCE: within
+    cases = {  # (beam rms, over) and (port rms, over) per seed -> the means' ratios -> within?
+        "at the edge": ({("beam", 0): (6.0, 0.0), ("beam", 1): (10.0, 0.0), ("port", 0): (edge, 0.0), ("port", 1): (edge, 0.0)}, True),
+        "rms 1.5 apart": ({("beam", 0): (8.0, 0.0), ("beam", 1): (8.0, 0.0), ("port", 0): (12.0, 0.0), ("port", 1): (12.0, 0.0)}, False),
+        "overload on one side only": ({("beam", 0): (8.0, 0.0), ("beam", 1): (8.0, 0.0), ("port", 0): (8.0, 2.0), ("port", 1): (8.0, 0.0)}, False),
+    }
+    for name, (values, within) in cases.items():
+        (row,) = mirror_rows([_fake_run(suite, values)], suite)
+        assert row["within_tolerance"] is within, name
+    (row,) = mirror_rows([_fake_run(suite, cases["overload on one side only"][0])], suite)
+    assert (row["time_over_rated_s"], row["time_over_rated_s_mirror"], row["time_over_rated_s_ratio"]) == (0.0, 1.0, math.inf)
+    (row,) = mirror_rows([_fake_run(suite, cases["at the edge"][0])], suite)
+    assert mirror_table([row]).split("\n") == [
+        "| controller | BF | pair | rms_cross_track_m (ratio) | time_over_rated_s (ratio) | within 15% |",
+        "|---|---|---|---|---|---|",
+        "| fake | 6 | beam / port | 8.0 / 9.2 (1.15) | 0.0 / 0.0 (1.00) | yes |"]
+
+
+def test_the_pairs_of_a_composite_suite_are_kept_apart_by_condition(tmp_path):
+    mirrored = {"beam": BEAM, "port": {"wind_deg": 270, "waves_deg": 300, "current_deg": 240, "mirror_of": "beam"}}
+    for name in ("near", "far"):
+        (tmp_path / f"{name}.yaml").write_text(yaml.safe_dump(_suite(mirrored) | {"name": name}))
+    (tmp_path / "plain.yaml").write_text(yaml.safe_dump(_suite({"beam": BEAM}) | {"name": "plain"}))
+    suite = parse_suite({"name": "both", "parts": ["near.yaml", "far.yaml", "plain.yaml"]}, "<composite>", tmp_path)
+    values = {"near": (4.0, 0.0), "far": (20.0, 0.0), "plain": (1.0, 0.0)}
+    run = _Run("fake", [_Result(e, values[e.condition][0] * (2.0 if e.direction == "port" else 1.0), 0.0)
+                        for e in suite.episodes])
+    rows = mirror_rows([run], suite)
+    assert [(r["condition"], r["rms_cross_track_m"], r["rms_cross_track_m_mirror"]) for r in rows] == [
+        ("near", 4.0, 8.0), ("far", 20.0, 40.0)]
+    assert "| fake | 6 | far: beam / port |" in mirror_table(rows)

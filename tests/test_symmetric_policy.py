@@ -16,6 +16,7 @@ from agents.training.config import parse_train_config
 from agents.training.run import build_env, build_model
 from agents.training.symmetric import MirroredRunningMeanStd, MirrorSymmetricPolicy
 from envs import TrackKeepingVectorEnv, load_env_config, observations
+from envs.sb3 import TrackKeepingSB3VecEnv
 from envs.actions import action_mirror
 from ship.configbase import ConfigError
 
@@ -165,3 +166,57 @@ def test_the_symmetric_policy_is_refused_for_sac_and_for_wrong_signs():
     with pytest.raises(ValueError, match="obs_mirror"):
         MirrorSymmetricPolicy(env.observation_space, env.action_space, lambda _: 1e-3, obs_mirror=[1.0] * 3,
                               act_mirror=list(A))
+
+
+def _plain_parts(policy, obs: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
+    """The network's own action mean f(o) and value v(o), through SB3's modules without the symmetrisation."""
+    pi, vf = policy.pi_features_extractor(obs), policy.vf_features_extractor(obs)
+    return (policy.action_net(policy.mlp_extractor.forward_actor(pi)),
+            policy.value_net(policy.mlp_extractor.forward_critic(vf)))
+
+
+@pytest.mark.parametrize("shared", [True, False])
+def test_the_mean_and_value_are_the_network_s_averaged_over_the_mirror_by_hand(shared):
+    venv = VecNormalize(TrackKeepingSB3VecEnv(2, load_env_config("trackkeeping")))
+    model = PPO(MirrorSymmetricPolicy, venv, n_steps=8, batch_size=16, device="cpu", seed=0,
+                policy_kwargs=dict(net_arch=[16], obs_mirror=list(M), act_mirror=list(A), share_features_extractor=shared))
+    policy = model.policy
+    obs = th.as_tensor(np.random.default_rng(4).normal(size=(32, M.size)), dtype=th.float32)
+    m, a = th.as_tensor(M, dtype=th.float32), th.as_tensor(A, dtype=th.float32)
+    with th.no_grad():
+        f, v = _plain_parts(policy, obs)
+        f_m, v_m = _plain_parts(policy, obs * m)
+        mean, value = policy.mean_and_value(obs)
+        np.testing.assert_allclose(mean.numpy(), (0.5 * (f + a * f_m)).numpy(), atol=1e-6)
+        np.testing.assert_allclose(value.numpy(), (0.5 * (v + v_m)).numpy(), atol=1e-6)
+        # forward: deterministic gives the mean, the default samples around it; the log-probability is the
+        # Gaussian's around the symmetrised mean
+        assert th.equal(policy(obs, deterministic=True)[0], mean)
+        sampled, values, log_prob = policy(obs)
+        assert not th.allclose(sampled, mean) and th.allclose(values, value)
+        std = th.exp(policy.log_std)
+        expected = th.distributions.Normal(mean, std).log_prob(sampled).sum(dim=1)
+        np.testing.assert_allclose(log_prob.numpy(), expected.numpy(), rtol=1e-5)
+
+
+def test_the_symmetric_policy_saves_and_loads_on_its_own(symmetric, tmp_path):
+    model, _ = symmetric
+    model.policy.save(str(tmp_path / "policy.pth"))
+    loaded = MirrorSymmetricPolicy.load(str(tmp_path / "policy.pth"))
+    assert loaded.obs_mirror == tuple(M) and loaded.act_mirror == tuple(A)
+    obs = np.random.default_rng(5).normal(size=(6, M.size)).astype(np.float32)
+    np.testing.assert_array_equal(loaded.predict(obs, deterministic=True)[0], model.predict(obs, deterministic=True)[0])
+
+
+def test_the_symmetric_policy_refuses_what_it_cannot_mirror(symmetric):
+    model, env = symmetric
+    space, actions = env.observation_space, env.action_space
+    with pytest.raises(ValueError, match=r"act_mirror: expected 4 signs of \+1 or -1"):
+        MirrorSymmetricPolicy(space, actions, lambda _: 1e-3, obs_mirror=list(M), act_mirror=[1.0, 0.5, 1.0, 1.0])
+    with pytest.raises(ValueError, match="needs a diagonal Gaussian"):
+        MirrorSymmetricPolicy(space, actions, lambda _: 1e-3, obs_mirror=list(M), act_mirror=list(A), use_sde=True)
+
+
+def test_the_statistics_have_one_column_an_observation_from_the_start():
+    stats = MirroredRunningMeanStd(M)
+    assert stats.mean.shape == stats.var.shape == (M.size,) and stats.signs.dtype == np.float64
