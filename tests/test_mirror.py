@@ -164,6 +164,13 @@ def test_within_tolerance_by_hand():
         "| controller | BF | pair | rms_cross_track_m (ratio) | time_over_rated_s (ratio) | within 15% |",
         "|---|---|---|---|---|---|",
         "| fake | 6 | beam / port | 8.0 / 9.2 (1.15) | 0.0 / 0.0 (1.00) | yes |"]
+    (row,) = mirror_rows([_fake_run(suite, cases["rms 1.5 apart"][0])], suite)
+    assert mirror_table([row]).split("\n")[-1] == "| fake | 6 | beam / port | 8.0 / 12.0 (1.50) | 0.0 / 0.0 (1.00) | no |"
+
+
+def test_a_suite_of_random_directions_has_no_pairs():
+    suite = parse_suite(_suite("random"), "<random>")
+    assert mirror_rows([_fake_run(suite, {("random", 0): (1.0, 0.0)})], suite) == []
 
 
 def test_the_pairs_of_a_composite_suite_are_kept_apart_by_condition(tmp_path):

@@ -163,7 +163,7 @@ def test_the_symmetric_policy_is_refused_for_sac_and_for_wrong_signs():
     env, _, _ = build_env(cfg)
     with pytest.raises(ConfigError, match="policy.mirror_symmetric"):
         build_model(cfg, env)
-    with pytest.raises(ValueError, match="obs_mirror"):
+    with pytest.raises(ValueError, match=r"^obs_mirror: expected 26 signs"):
         MirrorSymmetricPolicy(env.observation_space, env.action_space, lambda _: 1e-3, obs_mirror=[1.0] * 3,
                               act_mirror=list(A))
 
