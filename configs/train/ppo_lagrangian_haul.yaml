@@ -3,7 +3,7 @@
 # and the rudder model, BF 6-9 from every direction. 64 ships in one vector (envs.mixture: each entry its own
 # batched env and ships, stepped side by side). docs/training.md says which vessel variants are training and which
 # the generalisation suite keeps held out. Not shipped in policies/: 10 M steps (27-33 min beside another run here)
-# fall short of issue 19's targets (docs/training.md, "Four runs on the haul mixture"):
+# fall short of issue 19's targets (docs/training.md, "Five runs on the haul mixture"):
 # python train.py --config ppo_lagrangian_haul --out runs/ppo_lagrangian_haul
 algorithm: ppo
 description: PPO-Lagrangian (PID), cost limit 2 s, on a mixture of hauls, turns both ways, heavy gear and MMG rudder
