@@ -49,15 +49,12 @@ def mirror_rows(runs: Sequence[ControllerRun], suite: Suite) -> list[dict[str, A
     rows = []
     for run in runs:
         by_key = {(r.episode.condition, r.episode.scenario, r.episode.direction, r.episode.seed): r for r in run.episodes}
-        done = set()
-        for r in run.episodes:
-            e = r.episode
-            mirror_of = pairs.get((e.condition, e.direction))
-            if mirror_of is None or (e.condition, e.scenario, e.direction) in done:
-                continue
-            done.add((e.condition, e.scenario, e.direction))
-            seeds = sorted(k[3] for k in by_key if k[:3] == (e.condition, e.scenario, e.direction)
-                           and (e.condition, e.scenario, mirror_of, k[3]) in by_key)
+        # each mirrored (condition, scenario, direction), in suite order, with one of its episodes
+        sides = {k[:3]: by_key[k].episode for k in by_key if (k[0], k[2]) in pairs}
+        for (condition, scenario, direction), e in sides.items():
+            mirror_of = pairs[(condition, direction)]
+            seeds = sorted(k[3] for k in by_key if k[:3] == (condition, scenario, direction)
+                           and (condition, scenario, mirror_of, k[3]) in by_key)
             if not seeds:
                 continue
             row: dict[str, Any] = {"controller": run.name}

@@ -193,7 +193,7 @@ def _check_mirrors(cfg: SuiteConfig, env_config: EnvConfig, source: str) -> None
             continue
         key = f"{source}: key 'directions.{name}.mirror_of'"
         other = cfg.directions.get(d.mirror_of)
-        if other is None or other.mirror_of is not None or d.mirror_of == name:
+        if other is None or other.mirror_of is not None:  # naming itself is naming a mirrored one
             raise ConfigError(f"{key}: expected another direction of this suite that mirrors none itself, got "
                               f"{d.mirror_of!r} (directions: {list(cfg.directions)})")
         if env_config.track.kind != "straight":

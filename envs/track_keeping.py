@@ -48,7 +48,7 @@ def check_options(options: Optional[dict]) -> tuple[Optional[Any], Optional[Any]
         raise ValueError(f"reset options: unknown keys {unknown}; supported: {list(RESET_OPTIONS)}")
     mirror = options.get("mirror_start")
     if mirror is not None:
-        flags = [mirror] if isinstance(mirror, (bool, np.bool_)) else list(mirror)
+        flags = [mirror] if np.ndim(mirror) == 0 else list(mirror)
         if not all(isinstance(f, (bool, np.bool_)) for f in flags):
             raise ValueError(f"reset option 'mirror_start': expected a bool or one bool per ship, got {mirror!r}")
     return options.get("weather"), mirror

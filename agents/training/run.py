@@ -124,7 +124,8 @@ def build_model(cfg: AnyConfig, env, tensorboard_log: Optional[str] = None) -> B
         policy: Any = "MlpPolicy"
         if cfg.policy.mirror_symmetric:
             policy = MirrorSymmetricPolicy
-            policy_kwargs.update(obs_mirror=list(observations.MIRROR), act_mirror=list(action_mirror(action_names(env_config(cfg).actions))))
+            policy_kwargs.update(obs_mirror=list(observations.MIRROR),
+                                 act_mirror=list(action_mirror(action_names(env_config(cfg).actions))))
         kwargs = dict(policy_kwargs=policy_kwargs, **hp, **common)
         if cfg.constraint is not None:
             return PPOLagrangian(policy, env, constraint=cfg.constraint, cost_net_arch=arch, **kwargs)
