@@ -222,7 +222,19 @@ def machine() -> dict[str, Any]:
     from .numerics import state
 
     return {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
-            "cpus": os.cpu_count(), "python": sys.version.split()[0], "numerics": state()}
+            "cpu": cpu_model(), "cpus": os.cpu_count(), "python": sys.version.split()[0], "numerics": state()}
+
+
+def cpu_model(cpuinfo: Path = Path("/proc/cpuinfo")) -> dict[str, str | None]:
+    """The CPU's vendor and model name as Linux reports them (None each where it does not): MKL dispatches by the
+    vendor, OpenBLAS by the model, so a table's run.json says which machine made it."""
+    try:
+        text = cpuinfo.read_text()
+    except OSError:
+        text = ""
+    fields = dict(line.split(":", 1) for line in text.splitlines() if ":" in line)
+    fields = {key.strip(): value.strip() for key, value in fields.items()}
+    return {"vendor": fields.get("vendor_id"), "model": fields.get("model name")}
 
 
 def _env_configs(suite: Suite) -> dict[str, Any]:

@@ -32,6 +32,8 @@ from .shooting import CONSTRAINT_SLACK, CONSTRAINTS, SLACKS, ShootingFunction
 
 INF = 1e8  # HPIPM's infinity (casadi's hpipm plugin replaces inf by this)
 LEVENBERG = 1e-8  # added to every diagonal of the Gauss-Newton Hessian
+SHOOTING_DATA = ("F", "A", "B", "G", "g", "r", "Jr_x", "Jr_u", "r_N", "Jr_N")  # what solve() reads of the shooting data
+NONFINITE = "non-finite shooting data"  # QpResult.status when the rollout or the iterate is not finite
 
 
 def _csc_positions(rows: list, cols: list) -> np.ndarray:
@@ -133,6 +135,9 @@ class GaussNewtonQp:
         N, nx, nu, ng, ns = self.N, self.nx, self.nu, self.ng, self.ns
         nb = nx + self.nv
         dx, du = self.dx, self.du
+        if not all(np.isfinite(v).all() for v in (*(data[k] for k in SHOOTING_DATA), X, U, x_measured)):
+            # a diverged rollout (an overflow in the prediction): no QP to pose; the planner falls back as on a failure
+            return QpResult(False, NONFINITE, np.zeros((N + 1, nx)), np.zeros((N, nu)), np.zeros((N, ns)), 0)
         gap = (data["F"] - X[1:]) / dx
         As = data["A"] * dx[None, None, :] / dx[None, :, None]
         Bs = data["B"] * du[None, None, :] / dx[None, :, None]

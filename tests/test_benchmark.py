@@ -375,7 +375,19 @@ def test_the_cli_warns_of_a_controllers_failed_calls(tmp_path, monkeypatch, caps
     out = capsys.readouterr().out
     assert "WARNING flaky: 10 of 30 act calls failed (previous actions applied)" in out and "solver blew up" in out
     machine = json.loads((tmp_path / "out" / "run.json").read_text())["machine"]
-    assert {"platform", "processor", "cpus", "python", "numerics"} <= set(machine)
+    assert {"platform", "processor", "cpu", "cpus", "python", "numerics"} <= set(machine)
+
+
+def test_the_run_record_names_the_cpu_vendor_and_model(tmp_path):
+    """MKL dispatches by the CPU's vendor and OpenBLAS by its model: run.json's machine says both, read from
+    /proc/cpuinfo's first processor (a missing file gives None, not an error)."""
+    from agents.results import cpu_model
+
+    info = tmp_path / "cpuinfo"
+    info.write_text("processor\t: 0\nvendor_id\t: GenuineIntel\nmodel name\t: Intel(R) Xeon(R) Gold 6338\n\n"
+                    "processor\t: 1\nvendor_id\t: GenuineIntel\nmodel name\t: Intel(R) Xeon(R) Gold 6338\n")
+    assert cpu_model(info) == {"vendor": "GenuineIntel", "model": "Intel(R) Xeon(R) Gold 6338"}
+    assert cpu_model(tmp_path / "absent") == {"vendor": None, "model": None}
 
 
 def test_the_suites_episodes_carry_their_direction_names():

@@ -177,6 +177,26 @@ def test_the_l1_penalty_is_exact_on_a_feasible_active_constraint(running):
     assert slack.success and slack.S.max() > 1e-4
 
 
+def test_non_finite_shooting_data_is_a_failed_qp_without_a_solver_call_or_warning(running):
+    """A rollout that overflowed (an inf in one node's prediction) poses no QP: solve() returns a failure with zero
+    steps (the planner then falls back to its plan) instead of handing inf - inf to HPIPM with a RuntimeWarning."""
+    import warnings
+
+    from mpc.qp import NONFINITE
+
+    pl, data, X, U, x = _qp_at(running)
+    bounds = pl.qp_bounds(x, np.zeros(data["g"].shape[1]))
+    for key in ("F", "Jr_x"):
+        bad = dict(data, **{key: data[key].copy()})
+        bad[key].flat[3] = np.inf
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            res = pl.qp.solve(bad, X, U, x, bounds)
+        assert not res.success and res.status == NONFINITE and res.iterations == 0
+        assert not res.dX.any() and not res.dU.any() and res.dX.shape == X.shape and res.dU.shape == U.shape
+    assert pl.qp.solve(data, X, U, x, bounds).success  # the same QP with finite data is solved
+
+
 def test_the_penalty_leaves_a_problem_with_inactive_constraints_unchanged(running):
     from mpc.shooting import CONSTRAINTS
 

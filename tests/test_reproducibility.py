@@ -3,7 +3,7 @@
 * The benchmark is a function of the seeds, the configs and the package versions: the same small suite run
   twice with the MPC (the one controller with a wall-clock path: its solve-time safety net), once with both
   cores kept busy by two other processes, gives the same metrics and counters, every one but the timings.
-* The main job's numerics are portable: evaluate.py caps numpy's and torch's SIMD dispatch at AVX2
+* The main job's numerics are portable: evaluate.py caps the SIMD dispatch of numpy, OpenBLAS, torch and MKL
   (agents.numerics), because their AVX-512 kernels round differently and the closed loop grows the difference.
 * CI installs exactly the versions the README's figures were made with (``.ci/constraints.txt``), while the
   project itself declares open ranges for its users.
@@ -115,13 +115,13 @@ _EXP_DIGEST = ("import hashlib, json, numpy as np; from agents.numerics import s
                "print(json.dumps({'exp': hashlib.sha1(np.exp(x).tobytes()).hexdigest(), 'state': state()}))")
 
 
-def _in_subprocess(env_updates: dict) -> dict:
+def _in_subprocess(env_updates: dict, script: str = _EXP_DIGEST) -> dict:
     import json
     import os
 
     env = {k: v for k, v in os.environ.items() if k not in PORTABLE_SIMD}
     env.update(env_updates)
-    res = subprocess.run([sys.executable, "-c", _EXP_DIGEST], capture_output=True, text=True, cwd=ROOT, env=env)
+    res = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=ROOT, env=env)
     assert res.returncode == 0, res.stderr
     return json.loads(res.stdout)
 
@@ -172,6 +172,23 @@ def test_the_caps_switch_numpy_to_its_avx2_kernels_whose_last_bits_differ():
     assert capped["state"]["portable"] and not capped["state"]["numpy_avx512_dispatch"]
     assert not native["state"]["portable"] and native["state"]["numpy_avx512_dispatch"]
     assert native["exp"] != capped["exp"]
+
+
+_BLAS_DIGEST = ("import hashlib, json, torch; import numpy as np, scipy.linalg; from agents.numerics import state; "
+                "g = torch.Generator().manual_seed(0); a = torch.randn(64, 128, generator=g); "
+                "b = torch.randn(128, 64, generator=g); "
+                "print(json.dumps({'mkl': hashlib.sha1((a @ b).numpy().tobytes()).hexdigest(), 'state': state()}))")
+
+
+def test_the_caps_pin_openblas_to_its_avx2_kernels_and_mkl_to_a_branch_of_its_own():
+    """OpenBLAS (numpy's and scipy's BLAS) picks kernels by CPU model and MKL (torch's BLAS) honours an ISA branch on
+    Intel CPUs only: under the caps both copies of OpenBLAS report the Haswell (AVX2 + FMA) kernels, and torch's
+    float32 matmul runs another MKL code path than its default dispatch (the bits differ), so MKL reads the cap."""
+    native = _in_subprocess({}, _BLAS_DIGEST)
+    capped = _in_subprocess(PORTABLE_SIMD, _BLAS_DIGEST)
+    assert capped["state"]["openblas_cores"] == {"numpy": "Haswell", "scipy": "Haswell"}
+    assert capped["state"]["portable"] and not native["state"]["portable"]
+    assert native["mkl"] != capped["mkl"]
 
 
 def test_the_readme_test_command_is_what_ci_runs():
