@@ -18,7 +18,7 @@ from typing import Annotated, Any, Literal, Optional, Union
 import numpy as np
 from pydantic import Field
 
-from ship.configbase import ConfigError, Frozen, available, merge_over, parse_mapping, raw_config
+from ship.configbase import ConfigError, Frozen, merge_over, parse_mapping, raw_config
 
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
@@ -262,7 +262,3 @@ def load_mpc_config(source: Union[str, Path, dict, MpcConfig, None] = None, **ov
                           f"interval (the first is {config.interval_s:g} s)")
     return config
 
-
-def available_mpc_configs() -> list[str]:
-    """Names of the shipped MPC configs (configs/mpc/*.yaml)."""
-    return available("mpc")

@@ -173,12 +173,6 @@ class Prediction:
     def symbols(self) -> tuple[ca.SX, ca.SX, ca.SX]:
         return ca.SX.sym("x", self.nx), ca.SX.sym("u", self.nu), ca.SX.sym("p", self.np)
 
-    def step_function(self, name: str = "mpc_rk4") -> ca.Function:
-        """SX function name(x, u, p, h) -> x_next: one RK4 step of h seconds."""
-        x, u, p = self.symbols()
-        h = ca.SX.sym("h")
-        return ca.Function(name, [x, u, p, h], [self.rk4_step(x, u, p, h)], ["x", "u", "p", "h"], ["x_next"])
-
     def interval_function(self, duration: float, steps: int, name: str = "mpc_interval") -> ca.Function:
         """SX function name(x, u, p) -> x_next over ``duration`` s in ``steps`` RK4 steps (inputs held)."""
         x, u, p = self.symbols()

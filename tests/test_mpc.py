@@ -340,14 +340,16 @@ def test_a_new_leg_re_expresses_the_estimate_and_the_plan_without_moving_them(bu
     y, wind = _measurement()
     for _ in range(3):
         ship.step(y, wind)
-    old, new = (0.0, 0.0, 0.0), (600.0, 35.0, math.radians(20.0))
+    # a first leg that neither starts at the origin nor runs north, so that every term of the frame change counts
+    old, new = (150.0, -40.0, math.radians(-30.0)), (600.0, 35.0, math.radians(20.0))
     obs, iz, ix = ship.observer, ship.observer.iz, ship.pred.ix
 
     def earth(frame, z, index):
         n0, e0, chi = frame
         c, s = math.cos(chi), math.sin(chi)
         return (np.array([n0 + z[index["x"]] * c - z[index["y"]] * s, e0 + z[index["x"]] * s + z[index["y"]] * c,
-                          n0 + z[index["gear_x"]] * c - z[index["gear_y"]] * s, z[index["psi"]] + chi]),
+                          n0 + z[index["gear_x"]] * c - z[index["gear_y"]] * s,
+                          e0 + z[index["gear_x"]] * s + z[index["gear_y"]] * c, z[index["psi"]] + chi]),
                 np.array([z[index["current_north"]] * c - z[index["current_east"]] * s,
                           z[index["current_north"]] * s + z[index["current_east"]] * c]) if "current_north" in index else None)
 
@@ -359,8 +361,67 @@ def test_a_new_leg_re_expresses_the_estimate_and_the_plan_without_moving_them(bu
     node_after, _ = earth(new, ship.planner.X[6], ix)
     assert np.allclose(before, after) and np.allclose(current_before, current_after) and np.allclose(node_before, node_after)
     speed, source = ship.observer.wind.speed_and_from()
-    assert speed == pytest.approx(wind_before[0]) and source == pytest.approx(wind_before[1] - new[2])
+    assert speed == pytest.approx(wind_before[0]) and source == pytest.approx(wind_before[1] - (new[2] - old[2]))
     assert ship.diagnostics()["leg_changes"] == 1
+    ship.change_leg(new, old)  # and back: the old frame's numbers again, counted as a second change
+    assert np.allclose(earth(old, obs.z, iz)[0], before) and ship.diagnostics()["leg_changes"] == 2
+
+
+def test_the_plan_s_positions_are_its_nodes_in_the_leg_frame(build):
+    """planned_positions: None before the first sample; then the plan's x, y, gear_x, gear_y at every node (copies,
+    so a caller cannot move the plan)."""
+    ship = _ship(build, solver={"cold_start": "sqp"})
+    assert ship.planned_positions() is None
+    y, wind = _measurement()
+    ship.step(y, wind)
+    plan = ship.planned_positions()
+    assert set(plan) == {"x", "y", "gear_x", "gear_y"}
+    for name, column in plan.items():
+        assert np.array_equal(column, ship.planner.X[:, ship.pred.ix[name]])
+        assert column.shape == (ship.planner.X.shape[0],)
+    assert plan["y"][0] == pytest.approx(y["y"], abs=1.0)  # the first node is the present, 5 m to starboard
+    plan["x"][:] = 1e6
+    assert not np.any(ship.planner.X[:, ship.pred.ix["x"]] == 1e6)
+
+
+def _raising(*args, **kwargs):
+    raise FloatingPointError("overflow in the rollout")  # not a solver error the planner counts: it escapes to step()
+
+
+def test_an_error_in_the_first_sample_holds_the_measured_actuators(build):
+    """With no plan yet, a sample that fails (here a non-finite log) holds the actuators where they are measured: the
+    rudder and the pod at their angles, the thruster at its force, and the rpm at the middle of the task's range
+    (76-100 rpm: 88 rpm)."""
+    ship = _ship(build, solver={"cold_start": "sqp"})
+    y, wind = _measurement()
+    commands = ship.step(dict(y, u=math.nan, delta=0.1, azimuth=0.5, thrust=20e3), wind)
+    assert ship.diagnostics()["errors"] == 1 and ship.diagnostics()["fallbacks"] == 1
+    assert commands["delta_cmd"] == pytest.approx(0.1)
+    assert commands["n_cmd"] == pytest.approx(88 / 60)
+    assert commands["thrust_cmd"] == pytest.approx(20e3)
+    assert commands["azimuth_cmd"] == pytest.approx(0.5)
+
+
+def test_errors_after_the_first_plan_apply_the_shifted_plan_from_the_measured_actuators(build, monkeypatch):
+    """A sample that raises after a plan exists applies that plan shifted by the samples since it was accepted (k
+    samples later its inputs at t = k s, interval k // 5), shifted exactly once a sample whether the error came
+    before the plan's shift (a non-finite log, samples 1-3) or after it (the rollout, samples 4-7), from the
+    measured rudder."""
+    ship = _ship(build, solver={"cold_start": "sqp"})
+    y, wind = _measurement()
+    for _ in range(3):
+        ship.step(y, wind)
+    accepted = ship.planner.U.copy()
+    iu = ship.pred.iu
+    for k in range(1, 8):
+        if k == 4:
+            monkeypatch.setattr(ship.planner.sh, "evaluate", _raising)
+        measured = dict(y, delta=0.05, u=math.nan if k < 4 else y["u"])  # the rudder measured off the estimate
+        commands = ship.step(measured, wind)
+        planned = accepted[k // 5]
+        assert commands["delta_cmd"] == pytest.approx(0.05 + planned[iu["delta_rate"]] * 1.0), k
+        assert commands["thrust_cmd"] == pytest.approx(math.hypot(planned[iu["force_x"]], planned[iu["force_y"]])), k
+    assert ship.diagnostics()["errors"] == 7
 
 
 @pytest.mark.parametrize("horizon", ["60 s", "300 s"])

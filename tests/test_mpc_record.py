@@ -250,6 +250,35 @@ def test_reset_empties_the_record(env):
     assert np.array_equal(ctl.record(0).as_arrays()["time_s"], run["time_s"]) and run["time_s"][0] == 0.0
 
 
+def test_an_empty_record_and_an_error_s_message_round_trip_through_the_csv(env, tmp_path):
+    """An empty record (after reset) writes a header that reads back to empty arrays of the same types (status
+    text, not float); a sample's status that is an exception's message with a comma, quotes, a CR-LF line break and
+    non-ASCII text comes back as it was."""
+    ctl = MPCController(agents.ControllerContext.from_env(env), {"config": "mpc", "overrides": SQP_COLD_START})
+    message = 'error: rollout, "node 3"\r\nQ/Q_rated \u2192 inf'
+
+    def raise_once(k, ctl):
+        ship = ctl.ships[0]
+        if k == 2:
+            def broken(*args, **kwargs):
+                raise FloatingPointError(message[len("error: "):])
+            ship.planner.sh.evaluate = broken
+        elif k == 3:
+            del ship.planner.sh.evaluate  # the class's method again
+
+    _run(ctl, env, BF6, 4, between=raise_once)
+    rec = ctl.record(0).as_arrays()
+    assert rec["status"][2] == message
+    back = read_csv(ctl.record(0).to_csv(tmp_path / "error.csv"))
+    assert list(back["status"]) == list(rec["status"])
+    ctl.reset(1)
+    empty = ctl.record(0).as_arrays()
+    back = read_csv(ctl.record(0).to_csv(tmp_path / "empty.csv"))
+    assert set(back) == set(empty)
+    for key, value in empty.items():
+        assert back[key].dtype == value.dtype and back[key].shape == value.shape, key
+
+
 def test_the_csv_round_trips(bf6, tmp_path):
     ctl, _, rec = bf6
     path = ctl.record(0).to_csv(tmp_path / "record.csv")
