@@ -197,6 +197,21 @@ def test_non_finite_shooting_data_is_a_failed_qp_without_a_solver_call_or_warnin
     assert pl.qp.solve(data, X, U, x, bounds).success  # the same QP with finite data is solved
 
 
+def test_a_qp_the_solver_does_not_finish_is_a_failure_even_with_a_finite_step(running):
+    """HPIPM stopped at its iteration cap (1 iteration) returns a finite but unconverged step: the QP is a failure
+    (the planner falls back), not an accepted step."""
+    from mpc.qp import GaussNewtonQp
+    from mpc.shooting import CONSTRAINTS
+
+    pl, data, X, U, x = _qp_at(running)
+    bounds = pl.qp_bounds(x, np.zeros(len(CONSTRAINTS)))
+    x_scale, u_scale = pl.pred.step_scales()
+    capped = GaussNewtonQp(pl.sh, slack_penalties(pl.config), pl.config.constraints.penalty_quadratic, 1, x_scale,
+                           u_scale, pl.config.solver.proximal_weight, tolerance=1e-12)
+    res = capped.solve(data, X, U, x, bounds)
+    assert np.isfinite(res.dU).all() and not res.success and res.iterations == 1
+
+
 def test_the_penalty_leaves_a_problem_with_inactive_constraints_unchanged(running):
     from mpc.shooting import CONSTRAINTS
 

@@ -67,6 +67,26 @@ def settled_plan(build):
     return x0, U, p, sh.rollout(x0, U, p)
 
 
+def test_cost_parameters_of_the_wrong_shape_are_refused_with_the_shapes_expected():
+    from mpc.shooting import COST_PARAMETERS, node_parameters
+
+    assert node_parameters(np.zeros(len(COST_PARAMETERS)), 4).shape == (5, len(COST_PARAMETERS))
+    with pytest.raises(ValueError, match=rf"shape \(4, {len(COST_PARAMETERS)}\): expected \({len(COST_PARAMETERS)},\) "
+                                         rf"or \(5, {len(COST_PARAMETERS)}\), a row per node"):
+        node_parameters(np.zeros((4, len(COST_PARAMETERS))), 4)
+
+
+def test_the_terminal_row_weighs_its_own_interval(small_build):
+    """The last node's residual row is scaled by sqrt(weights.terminal / T_last): its cost is ``terminal`` s of the
+    stage cost at the horizon's end, whatever the last interval's length (here 5 s, the first 2.5 s)."""
+    from mpc.planner import ActuatorBounds, Planner
+
+    cfg, build = small_build
+    pred = build.pred
+    planner = Planner(build.shooting, cfg, ActuatorBounds({}, {}, np.full(pred.nu, -1e9), np.full(pred.nu, 1e9)))
+    assert planner.terminal_factor == pytest.approx(math.sqrt(cfg.weights.terminal / 5.0), rel=1e-12)
+
+
 def test_azimuth_nodes_a_turn_off_are_moved_onto_their_prediction_s_turn(small_build):
     """Planner.align_azimuth: nodes 1 and 2 put one and two turns off their rollout (gaps of -2 pi, -2 pi) are moved
     back by whole turns; and the moved data pose the same QP as a fresh evaluation at the moved nodes (the shooting

@@ -374,6 +374,16 @@ def test_the_shipped_configs_carry_the_benchmarked_observer_tuning(name):
         assert getattr(spec, key) == value, f"{name}: observer.{key} is {getattr(spec, key)!r}, benchmarked with {value!r}"
 
 
+def test_the_filter_reads_every_instrument_the_bridge_has(setup):
+    """The measurement vector is the bridge's instruments, in order: the GNSS position and heading, the ground
+    velocities and yaw rate, the two-axis log (water speed ahead and across: what makes the current observable,
+    issue 18), the shaft's rpm and torque meter, the rudder, pod and thrust feedback, and the gear's position from
+    the net sonde."""
+    f = setup[2].observer_functions
+    assert f.measurement_names == ("x", "y", "psi", "u", "v", "r", "u_water", "v_water", "n", "shaft_torque_ratio",
+                                   "delta", "azimuth", "thrust", "gear_aft", "gear_starboard")
+
+
 def test_q_r_and_the_prior_are_the_tuning_in_si_units(setup):
     """The shipped tuning at dt = 1 s (the task's) and at dt = 0.5 s (a process sigma per sqrt(s) scales with dt, a
     measurement sigma per sample does not)."""

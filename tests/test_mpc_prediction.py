@@ -277,6 +277,8 @@ def test_commands_of_a_force_and_the_force_of_commands_agree():
     assert cmd["thrust_cmd"] == pytest.approx(math.hypot(40e3, 90e3)) and cmd["azimuth_cmd"] == pytest.approx(math.atan2(90e3, -40e3))
     back = pred.inputs_for_commands(plant.initial_state(1.54, 88 / 60)[0], cmd, 1.0)
     assert back[pred.iu["force_x"]] == pytest.approx(-40e3) and back[pred.iu["force_y"]] == pytest.approx(90e3)
+    astern = pred.inputs_for_commands(plant.initial_state(1.54, 88 / 60)[0], dict(cmd, thrust_cmd=-30e3), 1.0)
+    assert astern[pred.iu["force_x"]] == 0.0 and astern[pred.iu["force_y"]] == 0.0  # a negative size is no thrust
     u[pred.iu["force_x"]], u[pred.iu["force_y"]] = 2e3, -1e3  # 2.2 kN < 3.5 kN: the pod holds
     assert pred.commands_for_inputs(x, u, 1.0)["azimuth_cmd"] == 1.2
     U = np.zeros((3, pred.nu))
