@@ -163,8 +163,8 @@ TARGETS = {
     # agents/ray_backend.py and agents/training/ray_backend.py hand the same runs to Ray tasks: their only tests
     # (tests/test_ray_backend.py, outside the selection) start a local Ray cluster of several worker processes per test,
     # more than the one core a mutant gets, and compare Ray's metrics with the local backend's, which the selection
-    # pins. The tests: the controllers, the benchmark runner and its statistics, the suites, the learned-policy,
-    # shield and Lagrangian tests and the training CLI, plus the three tests elsewhere that drive agents code: the MPC
+    # pins. The tests: the controllers, the benchmark runner and its statistics, the suites (the mirror pairs among
+    # them), the learned-policy (the mirror-symmetric one among them), shield and Lagrangian tests and the training CLI, plus the three tests elsewhere that drive agents code: the MPC
     # through the agents interface (agents/mpc_controller.py), the reward-ordering run (agents/reward_ordering.py) and
     # the autopilot's bumpless engagement on a settled ship. tests/test_reproducibility.py is not among them: it keeps
     # both cores busy on purpose (the benchmark under load).
@@ -176,6 +176,7 @@ TARGETS = {
                   "tests/test_generalisation_suite.py", "tests/test_rl_*.py", "tests/test_train*.py",
                   "tests/test_plugins.py", "tests/test_single_ship.py", "tests/test_progress.py",
                   "tests/test_gear_path.py", "tests/test_shield_model.py", "tests/test_enjoy.py",
+                  "tests/test_mirror.py", "tests/test_symmetric_policy.py",
                   "tests/test_mpc.py::test_the_mpc_controller_steers_a_batch_in_the_env",
                   "tests/test_env_task.py::test_reward_orders_the_scripted_controllers_on_the_default_suite",
                   "tests/test_trim.py::test_the_autopilot_engages_bumplessly_on_a_settled_ship"],
