@@ -428,6 +428,7 @@ def test_errors_after_the_first_plan_apply_the_shifted_plan_from_the_measured_ac
         ship.step(y, wind)
     accepted = ship.planner.U.copy()
     iu = ship.pred.iu
+    rpm_set = ship.last_x[ship.pred.ix["n_ref"]]  # the last good estimate's set point: a failed sample keeps it
     for k in range(1, 8):
         if k == 4:
             monkeypatch.setattr(ship.planner.sh, "evaluate", _raising)
@@ -436,6 +437,7 @@ def test_errors_after_the_first_plan_apply_the_shifted_plan_from_the_measured_ac
         planned = accepted[k // 5]
         assert commands["delta_cmd"] == pytest.approx(0.05 + planned[iu["delta_rate"]] * 1.0), k
         assert commands["thrust_cmd"] == pytest.approx(math.hypot(planned[iu["force_x"]], planned[iu["force_y"]])), k
+        assert commands["n_cmd"] == pytest.approx(rpm_set + planned[iu["n_ref_rate"]] * 1.0), k
     assert ship.diagnostics()["errors"] == 7
 
 

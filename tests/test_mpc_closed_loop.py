@@ -98,6 +98,14 @@ def test_the_constrained_mpc_keeps_the_shaft_within_its_rating_where_it_binds(he
     assert load[30:].mean() > 0.9
     d = ctl.diagnostics()
     assert d["fallbacks"] == 0 and d["errors"] == 0
+    # the last node's row weighs its own interval: the shipped 300 s of 16 intervals growing from 5 s, whose ratio g
+    # solves 5 (g^16 - 1) / (g - 1) = 300 (the last, 5 g^15, about 45 s), against a first interval of 5 s
+    from scipy.optimize import brentq
+
+    g = brentq(lambda g: 5.0 * (g**16 - 1.0) / (g - 1.0) - 300.0, 1.0001, 2.0)
+    last = 5.0 * g**15
+    assert 40.0 < last < 50.0
+    assert ctl.ships[0].planner.terminal_factor == pytest.approx(math.sqrt(ctl.config.weights.terminal / last), rel=1e-9)
 
 
 def test_the_unconstrained_mpc_overloads_the_shaft_in_the_same_weather(head_bf9_env):

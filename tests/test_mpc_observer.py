@@ -379,7 +379,10 @@ def test_the_filter_reads_every_instrument_the_bridge_has(setup):
     velocities and yaw rate, the two-axis log (water speed ahead and across: what makes the current observable,
     issue 18), the shaft's rpm and torque meter, the rudder, pod and thrust feedback, and the gear's position from
     the net sonde."""
-    f = setup[2].observer_functions
+    from mpc.observer import ObserverFunctions
+
+    build, config = setup[2], setup[3]
+    f = ObserverFunctions(build.pred, DT, config.observer.rk4_step_s)  # built here (the build's own is cached)
     assert f.measurement_names == ("x", "y", "psi", "u", "v", "r", "u_water", "v_water", "n", "shaft_torque_ratio",
                                    "delta", "azimuth", "thrust", "gear_aft", "gear_starboard")
 
