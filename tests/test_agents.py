@@ -245,3 +245,36 @@ def test_the_reward_orderings_errors_count_the_steps_after_the_settling_time_onl
     got = errors(result, limit_s=10.0, settle_s=4.0, speed=1.5, corridor=157.0)
     assert got["rms_cross_track_m"] == pytest.approx(1.0, rel=1e-12)
     assert got["rms_speed_error_m_s"] == pytest.approx(0.1, rel=1e-9)
+
+
+def test_the_reward_ordering_command_reports_its_runs_in_json_and_markdown(capsys):
+    """``python -m agents.reward_ordering --suite smoke`` end to end, JSON then Markdown, for the zero action and the
+    autopilot on the smoke suite's four episodes: every controller's means over its 4 episodes, the mean-order
+    violations as mean_order_ok finds them in those means (the exit code 1 exactly when there is one), the pair
+    counts within their bounds; the Markdown lists the controllers by ascending return with the speed error in knots
+    (1 kn = 1852 / 3600 m/s) and the pair counts of the JSON."""
+    import json
+
+    from agents.reward_ordering import main as ordering_main
+    from agents.reward_ordering import mean_order_ok
+
+    code = ordering_main(["--suite", "smoke", "--controllers", "zero,autopilot", "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert out["suite"] == "smoke" and set(out["controllers"]) == {"zero", "autopilot"}
+    rows = out["controllers"]
+    assert all(r["episodes"] == 4 for r in rows.values())
+    assert out["mean_order_violations"] == mean_order_ok(rows) and code == (1 if out["mean_order_violations"] else 0)
+    pairs, strict = out["pairs"], out["pairs_strict"]
+    assert pairs["margin"] == 0.05 and strict["margin"] == 0.0
+    assert 0 <= pairs["agreeing"] <= pairs["dominated_pairs"] <= strict["dominated_pairs"] <= 4
+    assert ordering_main(["--suite", "smoke", "--controllers", "zero,autopilot"]) == code
+    text = capsys.readouterr().out
+    assert text.startswith("Suite `smoke`: 4 episodes per controller")
+    lines = [line for line in text.splitlines() if line.startswith("| `")]
+    names = [line.split("`")[1] for line in lines]
+    assert names == sorted(rows, key=lambda n: rows[n]["return"])
+    for name, line in zip(names, lines):
+        r = rows[name]
+        assert (f"| `{name}` | {r['rms_cross_track_m']:.1f} | {r['rms_speed_error_m_s'] / (1852.0 / 3600.0):.3f} | "
+                f"{r['return']:.1f} | {r['success']:.2f} | {r['corridor_exit']:.2f} | {r['cost']:.1f} |") == line
+    assert f"both errors lower: {strict['dominated_pairs']}; its return is also higher in {strict['agreeing']}" in text
