@@ -397,6 +397,14 @@ def test_the_suites_episodes_carry_their_direction_names():
     assert all(e.case.endswith("/" + e.direction) for e in suite.episodes)
 
 
+def test_a_direction_s_angles_are_taken_modulo_360():
+    """-30 deg and 390 deg are the compass's 330 and 30 deg, for the wind, the waves and the current alike."""
+    suite = parse_suite({**SMOKE, "directions": {"odd": {"wind_deg": -30, "waves_deg": 390, "current_deg": -400}}}, "<test>")
+    for e in suite.episodes:
+        assert (e.weather["wind_from_deg"], e.weather["wave_from_deg"], e.weather["current_from_deg"]) == pytest.approx(
+            (330.0, 30.0, 320.0))
+
+
 def test_evaluate_cli_runs_the_smoke_suite(tmp_path, capsys):
     assert evaluate_main(["--controllers", "zero", "--suite", "smoke", "--out", str(tmp_path), "--quiet", "--jobs", "1"]) == 0
     out = capsys.readouterr().out

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import torch as th
 from stable_baselines3.common.logger import Logger
 
 from agents.training.config import ConstraintSpec, parse_train_config
@@ -197,3 +198,15 @@ def test_time_to_target_is_the_first_validation_at_the_success_and_within_the_li
     assert time_to_target(rows, 0.98, None)["time_s"] == 100.0  # no constraint: the success alone
     assert time_to_target(rows, 1.0, 1.0)["timesteps"] == 2e6
     assert time_to_target(rows[:2], 0.98, 2.0) is None
+
+
+def test_the_policy_and_value_networks_both_have_the_configured_hidden_layers():
+    """policy.net_arch [16, 16] gives the actor and the critic (and the cost critic) two hidden layers of 16 each."""
+    cfg = parse_train_config(tiny(limit=1.0, lambda_init=0.0, lr=0.01), "<test>")
+    env, _, _ = build_env(cfg)
+    model = build_model(cfg, env)
+    extractor = model.policy.mlp_extractor
+    for net in (extractor.policy_net, extractor.value_net):
+        widths = [layer.out_features for layer in net if isinstance(layer, th.nn.Linear)]
+        assert widths == [16, 16]
+    env.close()

@@ -159,3 +159,10 @@ def test_the_wall_limit_stops_a_run_and_still_saves_it(tmp_path):
     assert summary["stopped_by_wall_limit"] and summary["timesteps"] < 10_000_000
     assert summary["wall_s"] < 60  # stopped at the first step past 3 s (plus the final validation)
     assert (tmp_path / "model.zip").is_file() and summary["final_validation"]["timesteps"] == summary["timesteps"]
+
+
+def test_the_training_cli_parses_both_backends():
+    from agents.training.cli import build_parser
+
+    for backend in ("local", "ray"):
+        assert build_parser().parse_args(["--config", "ppo", "--backend", backend]).backend == backend
