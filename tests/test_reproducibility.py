@@ -180,11 +180,29 @@ _BLAS_DIGEST = ("import hashlib, json, torch; import numpy as np, scipy.linalg; 
                 "print(json.dumps({'mkl': hashlib.sha1((a @ b).numpy().tobytes()).hexdigest(), 'state': state()}))")
 
 
+def _native_blas() -> dict:
+    """_in_subprocess({}, _BLAS_DIGEST) computed in this process when none of the caps is set here (MKL and OpenBLAS
+    read them when loaded, as a fresh interpreter without them would): one interpreter start with torch less."""
+    import hashlib
+    import os
+
+    if any(name in os.environ for name in PORTABLE_SIMD):
+        return _in_subprocess({}, _BLAS_DIGEST)
+    import scipy.linalg  # noqa: F401  (its OpenBLAS copy, as the script loads it)
+    import torch
+
+    from agents.numerics import state
+
+    g = torch.Generator().manual_seed(0)
+    a, b = torch.randn(64, 128, generator=g), torch.randn(128, 64, generator=g)
+    return {"mkl": hashlib.sha1((a @ b).numpy().tobytes()).hexdigest(), "state": state()}
+
+
 def test_the_caps_pin_openblas_to_its_avx2_kernels_and_mkl_to_a_branch_of_its_own():
     """OpenBLAS (numpy's and scipy's BLAS) picks kernels by CPU model and MKL (torch's BLAS) honours an ISA branch on
     Intel CPUs only: under the caps both copies of OpenBLAS report the Haswell (AVX2 + FMA) kernels, and torch's
     float32 matmul runs another MKL code path than its default dispatch (the bits differ), so MKL reads the cap."""
-    native = _in_subprocess({}, _BLAS_DIGEST)
+    native = _native_blas()
     capped = _in_subprocess(PORTABLE_SIMD, _BLAS_DIGEST)
     assert capped["state"]["openblas_cores"] == {"numpy": "Haswell", "scipy": "Haswell"}
     assert capped["state"]["portable"] and not native["state"]["portable"]
