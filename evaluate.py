@@ -8,8 +8,9 @@ Portable numerics (README "Reproducibility"): numpy, OpenBLAS, torch (ATen), MKL
 the CPU (AVX-512 on this machine, AVX2 on many others; MKL also by the CPU's vendor) and those kernels round
 differently in the last bit, which the closed loop of a 1,000 s episode grows into different metrics (measured:
 numpy's AVX-512 kernels off moves the unconstrained MPC's BF 7 crossed RMS from 0.9175 to 0.9069 m). This command
-caps all five at the AVX2 set (MKL at its vendor-neutral COMPATIBLE branch), set before any of them is imported (agents.numerics.PORTABLE_SIMD names the same settings and checks them), so its
-table is the same on any x86-64 machine with AVX2; a variable already set in the environment is left as it is.
+caps all five at the AVX2 set (MKL at its vendor-neutral COMPATIBLE branch), set before any of them is imported
+(agents.numerics.PORTABLE_SIMD names the same settings and checks them), so its table is the same on any x86-64
+machine with AVX2; a variable already set in the environment is left as it is.
 """
 import os
 import sys

@@ -12,9 +12,11 @@ more than the instruction set:
   rcpps/rsqrtps), the one branch whose results do not depend on the CPU's vendor.
 * OpenBLAS picks its kernels by the CPU model (``SkylakeX`` on this AVX-512 AMD EPYC, ``Haswell`` on an AVX2-only
   machine); ``OPENBLAS_CORETYPE=Haswell`` fixes the AVX2 + FMA kernels for numpy's and scipy's copies alike
-  (measured: the autopilot's metrics moved by 1e-12 between the two). ``evaluate.py`` therefore sets ``PORTABLE_SIMD`` before numpy or
-torch is imported (they read these variables at import); ``state()`` reports what is in force, which the
-benchmark records in run.json (``numerics``) so that a table says whether it is the portable one.
+  (measured: the autopilot's metrics moved by 1e-12 between the two).
+
+``evaluate.py`` therefore sets ``PORTABLE_SIMD`` before numpy or torch is imported (they read these variables at
+import); ``state()`` reports what is in force, which the benchmark records in run.json (``numerics``) so that a
+table says whether it is the portable one.
 """
 from __future__ import annotations
 

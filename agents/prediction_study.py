@@ -3,8 +3,9 @@
     python -m agents.prediction_study [--json] [--suites day/haul,day/turn_starboard] [--controller autopilot]
                                       [--episode 0] [--horizons 1,60] [--every 20]
 
-A controller (default the autopilot; ``mpc`` sails the MPC's own manoeuvres) sails one episode of each suite (agents.runner's suites: the same seeds and weather as the benchmark)
-while the plant's state, its commands and its environment row are logged every control interval. From a start every
+A controller (default the autopilot; ``mpc`` sails the MPC's own manoeuvres) sails one episode of each suite (the
+benchmark's suites: the same seeds and weather) while the plant's state, its commands and its environment row are
+logged every control interval. From a start every
 ``every`` s after the suite's settling time, the MPC's prediction (mpc.prediction with the shipped config's
 ``prediction`` section: the smooth taut-warp model) is rolled out from the plant's state under the logged commands
 (Prediction.inputs_for_commands, as the MPC's observer feeds its own commands back), one control interval at a
@@ -32,9 +33,9 @@ ERRORS = ("gear_position_m", "ship_position_m", "heading_deg", "u_m_s", "v_m_s",
 
 
 def log_episode(suite_name: str, episode_index: int = 0, controller_name: str = "autopilot") -> dict[str, Any]:
-    """Episode ``episode_index`` of suite ``suite_name`` sailed by controller ``controller_name``: per control interval the plant state before the step
-    (T+1, len(STATE)), the commands applied (T, 4), the environment row (T, len(ENVIRONMENT)), the control interval
-    (s), the settling time (s) and the plant model."""
+    """Episode ``episode_index`` of suite ``suite_name`` sailed by controller ``controller_name``: per control interval
+    the plant state before the step (T+1, len(STATE)), the commands applied (T, 4), the environment row
+    (T, len(ENVIRONMENT)), the control interval (s), the settling time (s) and the plant model."""
     import agents
     from agents.base import ControllerContext, instrument_info, reset_instruments
     from agents.suite import load_suite
@@ -70,12 +71,13 @@ def window_errors(pred, step_function, log: dict, start: int, steps: int) -> dic
     states, commands, envs, dt = log["states"], log["commands"], log["env"], log["dt"]
     x = pred.from_plant(states[start])
     for k in range(start, start + steps):
+        # each interval's inputs from the plant's actuators then: the command's ramp as the plant ramps it
         u = pred.inputs_for_commands(states[k], dict(zip(COMMANDS, commands[k])), dt)
         x = np.asarray(step_function(x, u, pred.parameters(envs[k]))).ravel()
-        # the actuators as the plant has them: the inputs of the next interval are computed from the plant's state
     truth = states[start + steps]
     ix = pred.ix
-    return {"gear_position_m": math.hypot(x[ix["gear_x"]] - truth[IDX["gear_x"]], x[ix["gear_y"]] - truth[IDX["gear_y"]]),
+    return {"gear_position_m": math.hypot(x[ix["gear_x"]] - truth[IDX["gear_x"]],
+                                          x[ix["gear_y"]] - truth[IDX["gear_y"]]),
             "ship_position_m": math.hypot(x[ix["x"]] - truth[IDX["x"]], x[ix["y"]] - truth[IDX["y"]]),
             "heading_deg": abs(math.degrees(math.remainder(x[ix["psi"]] - truth[IDX["psi"]], 2 * math.pi))),
             "u_m_s": abs(x[ix["u"]] - truth[IDX["u"]]), "v_m_s": abs(x[ix["v"]] - truth[IDX["v"]]),
@@ -117,7 +119,7 @@ def study(suites: Sequence[str], horizons: Sequence[int], every_s: float = 20.0,
 
 def markdown(rows: list[dict[str, Any]]) -> str:
     lines = ["| suite | case | controller | horizon (s) | kind | starts | diverged | gear position (m) | "
-             "ship position (m) | heading (deg) | u (m/s) | v (m/s) | rpm |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "ship position (m) | heading (deg) | u (m/s) | v (m/s) | rpm |", "|---" * 13 + "|"]
     for r in rows:
         cells = " | ".join(f"{r[f'{k}_median']:.3g} / {r[f'{k}_max']:.3g}" for k in ERRORS)
         lines.append(f"| {r['suite']} | {r['case']} | `{r['controller']}` | {r['horizon_s']} | {r['kind']} | "

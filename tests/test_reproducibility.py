@@ -110,38 +110,54 @@ def test_benchmark_metrics_do_not_depend_on_the_machines_load(cpu_hogs, tmp_path
 
 
 # ------------------------------------------------------------------------------------------- portable numerics
-_EXP_DIGEST = ("import hashlib, json, numpy as np; from agents.numerics import state; "
-               "x = np.random.default_rng(0).uniform(-10, 10, 4096); "
-               "print(json.dumps({'exp': hashlib.sha1(np.exp(x).tobytes()).hexdigest(), 'state': state()}))")
-
-
-def _in_subprocess(env_updates: dict, script: str = _EXP_DIGEST) -> dict:
-    import json
-    import os
-
-    env = {k: v for k, v in os.environ.items() if k not in PORTABLE_SIMD}
-    env.update(env_updates)
-    res = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=ROOT, env=env)
-    assert res.returncode == 0, res.stderr
-    return json.loads(res.stdout)
-
-
-
-def _native() -> dict:
-    """_in_subprocess({}) computed in this process when none of the caps is set here (numpy read its dispatch
-    settings at import from this environment, as a fresh interpreter with the caps removed would): one interpreter
-    start (5-10 s) less. With a cap set in this environment, a fresh interpreter without them."""
+def exp_digest() -> dict:
+    """numpy's exp of a fixed sample (its SIMD kernel's last bits) and the SIMD state it ran under."""
     import hashlib
-    import os
 
     import numpy as np
 
     from agents.numerics import state
 
-    if any(name in os.environ for name in PORTABLE_SIMD):
-        return _in_subprocess({})
     x = np.random.default_rng(0).uniform(-10, 10, 4096)
     return {"exp": hashlib.sha1(np.exp(x).tobytes()).hexdigest(), "state": state()}
+
+
+def blas_digest() -> dict:
+    """torch's float32 matmul (MKL's code path) and the SIMD state, scipy loaded (its OpenBLAS copy reports too)."""
+    import hashlib
+
+    import scipy.linalg  # noqa: F401
+    import torch
+
+    from agents.numerics import state
+
+    g = torch.Generator().manual_seed(0)
+    a, b = torch.randn(64, 128, generator=g), torch.randn(128, 64, generator=g)
+    return {"mkl": hashlib.sha1((a @ b).numpy().tobytes()).hexdigest(), "state": state()}
+
+
+def _in_subprocess(env_updates: dict, digest=exp_digest) -> dict:
+    """``digest()`` in a fresh interpreter with the caps removed from this environment and ``env_updates`` set."""
+    import json
+    import os
+
+    env = {k: v for k, v in os.environ.items() if k not in PORTABLE_SIMD}
+    env.update(env_updates)
+    script = f"import json; from tests.test_reproducibility import {digest.__name__} as d; print(json.dumps(d()))"
+    res = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=ROOT, env=env)
+    assert res.returncode == 0, res.stderr
+    return json.loads(res.stdout)
+
+
+def _native(digest=exp_digest) -> dict:
+    """_in_subprocess({}, digest) computed in this process when none of the caps is set here (the libraries read
+    their dispatch settings when loaded, from this environment, as a fresh interpreter with the caps removed would):
+    one interpreter start (5-10 s) less. With a cap set in this environment, a fresh interpreter without them."""
+    import os
+
+    if any(name in os.environ for name in PORTABLE_SIMD):
+        return _in_subprocess({}, digest)
+    return digest()
 
 
 def test_evaluate_py_sets_exactly_the_portable_simd_caps_before_importing_anything_numeric():
@@ -174,36 +190,12 @@ def test_the_caps_switch_numpy_to_its_avx2_kernels_whose_last_bits_differ():
     assert native["exp"] != capped["exp"]
 
 
-_BLAS_DIGEST = ("import hashlib, json, torch; import numpy as np, scipy.linalg; from agents.numerics import state; "
-                "g = torch.Generator().manual_seed(0); a = torch.randn(64, 128, generator=g); "
-                "b = torch.randn(128, 64, generator=g); "
-                "print(json.dumps({'mkl': hashlib.sha1((a @ b).numpy().tobytes()).hexdigest(), 'state': state()}))")
-
-
-def _native_blas() -> dict:
-    """_in_subprocess({}, _BLAS_DIGEST) computed in this process when none of the caps is set here (MKL and OpenBLAS
-    read them when loaded, as a fresh interpreter without them would): one interpreter start with torch less."""
-    import hashlib
-    import os
-
-    if any(name in os.environ for name in PORTABLE_SIMD):
-        return _in_subprocess({}, _BLAS_DIGEST)
-    import scipy.linalg  # noqa: F401  (its OpenBLAS copy, as the script loads it)
-    import torch
-
-    from agents.numerics import state
-
-    g = torch.Generator().manual_seed(0)
-    a, b = torch.randn(64, 128, generator=g), torch.randn(128, 64, generator=g)
-    return {"mkl": hashlib.sha1((a @ b).numpy().tobytes()).hexdigest(), "state": state()}
-
-
 def test_the_caps_pin_openblas_to_its_avx2_kernels_and_mkl_to_a_branch_of_its_own():
     """OpenBLAS (numpy's and scipy's BLAS) picks kernels by CPU model and MKL (torch's BLAS) honours an ISA branch on
     Intel CPUs only: under the caps both copies of OpenBLAS report the Haswell (AVX2 + FMA) kernels, and torch's
     float32 matmul runs another MKL code path than its default dispatch (the bits differ), so MKL reads the cap."""
-    native = _native_blas()
-    capped = _in_subprocess(PORTABLE_SIMD, _BLAS_DIGEST)
+    native = _native(blas_digest)
+    capped = _in_subprocess(PORTABLE_SIMD, blas_digest)
     assert capped["state"]["openblas_cores"] == {"numpy": "Haswell", "scipy": "Haswell"}
     assert capped["state"]["portable"] and not native["state"]["portable"]
     assert native["mkl"] != capped["mkl"]
