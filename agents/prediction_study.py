@@ -86,43 +86,56 @@ def window_errors(pred, step_function, log: dict, start: int, steps: int) -> dic
 
 
 def study(suites: Sequence[str], horizons: Sequence[int], every_s: float = 20.0, turn_deg: float = 10.0,
-          config: str = "mpc", controller: str = "autopilot", episode: int = 0) -> list[dict[str, Any]]:
-    """Rows (suite, horizon s, kind straight/turning, starts, median and max of each error) of the module docstring."""
+          config: str = "mpc", controller: str = "autopilot", episode: int = 0,
+          trawl_models: Sequence[Optional[str]] = (None,)) -> list[dict[str, Any]]:
+    """Rows (suite, trawl model, horizon s, kind straight/turning, starts, median and max of each error) of the module
+    docstring; each of ``trawl_models`` (None: the config's) predicts the same logged episodes."""
     from mpc.config import load_mpc_config
     from mpc.prediction import Prediction
 
-    spec = load_mpc_config(config).prediction
+    shipped = load_mpc_config(config).prediction
     rows = []
     for name in suites:
         log = log_episode(name, episode, controller)
-        pred = Prediction(log["model"], spec)
-        steps_per_interval = max(1, math.ceil(log["dt"] / spec.rk4_step_s - 1e-9))
-        f = pred.interval_function(log["dt"], steps_per_interval)
-        first = int(math.ceil(log["settle_s"] / log["dt"]))
-        for horizon in horizons:
-            steps = int(round(horizon / log["dt"]))
-            starts = range(first, len(log["states"]) - steps, max(1, int(round(every_s / log["dt"]))))
-            windows = [window_errors(pred, f, log, s, steps) for s in starts]
-            for kind in ("straight", "turning"):
-                chosen = [w for w in windows if (w["turn_deg"] > turn_deg) == (kind == "turning")]
-                if not chosen:
-                    continue
-                finite = [w for w in chosen if all(math.isfinite(w[k]) for k in ERRORS)]
-                row = {"suite": name, "case": log["case"], "controller": controller, "horizon_s": horizon, "kind": kind,
-                       "starts": len(chosen), "diverged": len(chosen) - len(finite)}
-                for key in ERRORS:
-                    values = np.array([w[key] for w in finite]) if finite else np.full(1, math.nan)
-                    row[f"{key}_median"], row[f"{key}_max"] = float(np.median(values)), float(values.max())
-                rows.append(row)
+        for trawl_model in trawl_models:
+            spec = shipped if trawl_model is None else shipped.model_copy(update={"trawl_model": trawl_model})
+            rows += _rows(name, log, Prediction(log["model"], spec), spec, horizons, every_s, turn_deg, controller)
+    return rows
+
+
+def _rows(name: str, log: dict, pred, spec, horizons: Sequence[int], every_s: float, turn_deg: float,
+          controller: str) -> list[dict[str, Any]]:
+    """The rows of one suite's logged episode for one prediction (``study``)."""
+    rows = []
+    steps_per_interval = max(1, math.ceil(log["dt"] / spec.rk4_step_s - 1e-9))
+    f = pred.interval_function(log["dt"], steps_per_interval)
+    first = int(math.ceil(log["settle_s"] / log["dt"]))
+    for horizon in horizons:
+        steps = int(round(horizon / log["dt"]))
+        starts = range(first, len(log["states"]) - steps, max(1, int(round(every_s / log["dt"]))))
+        windows = [window_errors(pred, f, log, s, steps) for s in starts]
+        for kind in ("straight", "turning"):
+            chosen = [w for w in windows if (w["turn_deg"] > turn_deg) == (kind == "turning")]
+            if not chosen:
+                continue
+            finite = [w for w in chosen if all(math.isfinite(w[k]) for k in ERRORS)]
+            row = {"suite": name, "case": log["case"], "controller": controller,
+                   "trawl_model": pred.model.cfg.trawl.model if spec.trawl_model is None else spec.trawl_model,
+                   "horizon_s": horizon, "kind": kind,
+                   "starts": len(chosen), "diverged": len(chosen) - len(finite)}
+            for key in ERRORS:
+                values = np.array([w[key] for w in finite]) if finite else np.full(1, math.nan)
+                row[f"{key}_median"], row[f"{key}_max"] = float(np.median(values)), float(values.max())
+            rows.append(row)
     return rows
 
 
 def markdown(rows: list[dict[str, Any]]) -> str:
-    lines = ["| suite | case | controller | horizon (s) | kind | starts | diverged | gear position (m) | "
-             "ship position (m) | heading (deg) | u (m/s) | v (m/s) | rpm |", "|---" * 13 + "|"]
+    lines = ["| suite | case | controller | trawl model | horizon (s) | kind | starts | diverged | gear position (m) | "
+             "ship position (m) | heading (deg) | u (m/s) | v (m/s) | rpm |", "|---" * 14 + "|"]
     for r in rows:
         cells = " | ".join(f"{r[f'{k}_median']:.3g} / {r[f'{k}_max']:.3g}" for k in ERRORS)
-        lines.append(f"| {r['suite']} | {r['case']} | `{r['controller']}` | {r['horizon_s']} | {r['kind']} | "
+        lines.append(f"| {r['suite']} | {r['case']} | `{r['controller']}` | `{r['trawl_model']}` | {r['horizon_s']} | {r['kind']} | "
                      f"{r['starts']} | {r['diverged']} | {cells} |")
     return "Median / max of the prediction's error against the plant.\n\n" + "\n".join(lines)
 
@@ -135,6 +148,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--horizons", default="1,60", help="comma-separated prediction horizons, s")
     p.add_argument("--every", type=float, default=20.0, help="s between window starts")
     p.add_argument("--turn-deg", type=float, default=10.0, help="a window is 'turning' above this heading change, deg")
+    p.add_argument("--trawl-models", default="",
+                   help="comma-separated trawl models (ship.trawl.TRAWLS) to predict the same episodes with; default: the config's")
     p.add_argument("--json", action="store_true", help="print the rows as JSON")
     args = p.parse_args(argv)
     try:
@@ -143,8 +158,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         p.error(f"--horizons: expected comma-separated whole seconds, got {args.horizons!r}")
     if not horizons or min(horizons) < 1 or args.every <= 0:
         p.error("--horizons and --every must be positive")
+    from ship.trawl import TRAWLS
+
+    trawl_models = [m for m in args.trawl_models.split(",") if m] or [None]
+    unknown = [m for m in trawl_models if m is not None and m not in TRAWLS.names()]
+    if unknown:
+        p.error(f"--trawl-models: unknown {unknown}, expected names of {sorted(TRAWLS.names())}")
     rows = study([s for s in args.suites.split(",") if s], horizons, args.every, args.turn_deg,
-                 controller=args.controller, episode=args.episode)
+                 controller=args.controller, episode=args.episode, trawl_models=trawl_models)
     print(json.dumps(rows, indent=2) if args.json else markdown(rows))
     return 0
 

@@ -161,9 +161,9 @@ class ObserverSpec(Frozen):
     measured_transverse_log_ms: Positive = 0.02  # the two-axis log's sway through the water v_w (see the docstring)
     measured_yaw_rate_degs: Positive = 0.01
     measured_torque_ratio: Positive = 0.01
-    gear_ms: Positive = 0.1  # the gear's position random walk (m per sqrt(s)): the taut prediction against a gear with mass
+    gear_ms: Positive = 0.1  # the gear's position random walk (m per sqrt(s)): the massless prediction against a gear with mass
     measured_gear_m: Positive = 5.0  # trawl positioning: the gear's position from the towing point, each body axis
-    warp_filter_s: Positive = 60.0  # the taut prediction's towing point-gear distance follows the measured one
+    warp_filter_s: Positive = 60.0  # the measured towing point-gear distance, low-passed (mpc.observer: warp_distance)
     wind_filter_s: Positive = 60.0
     waves_from_wind: bool = True
     rk4_step_s: Positive = 0.25

@@ -48,10 +48,13 @@ low-passed (``wind_filter_s``) so the prediction uses the mean wind, not the gus
 direction), as a bridge judges the sea by eye, and the biases carry the difference. The gear is measured as the
 trawl positioning system gives it (physics.md section 10; envs.observations ``gear_aft``, ``gear_starboard``): its
 position from the towing point in body axes, h = R(psi)^T (gear - towing point), with ``measured_gear_m`` noise on
-each axis (ASSUMED 5 m: an acoustic bearing good to about half a degree at 500 m; the env reports it exact). The taut
-prediction keeps the towing point-gear distance it starts with; the filter starts the gear at its measured position
-(without the measurement: where the steady tow would put it) and lets that distance follow the measured one,
-low-passed over ``warp_filter_s`` (the plant's warp stretches and sags with its tension), after each update. A
+each axis (ASSUMED 5 m: an acoustic bearing good to about half a degree at 500 m; the env reports it exact). The filter
+starts the gear at its measured position (without the measurement: where the steady tow would put it) and keeps
+the measured towing point-gear distance low-passed over ``warp_filter_s`` (``warp_distance``: the gear's lag for the
+lead steering). The quasi-static gear's distance is a state of its dynamics (the elastic warp's tension depends on
+it), which the filter estimates as any other. A taut prediction keeps the distance it starts with (ship.trawl
+``fixed_distance``): for it the filter puts the gear back at the low-passed distance after each update (the plant's
+warp stretches and sags with its tension, and the update's corrections would otherwise erode it). A
 measurement dict without the gear's keys updates with the rest. Initial prior: the current starts at the
 measured difference between the GNSS velocity and the two-axis log (without the transverse log: a ship that has been
 trawling straight, no drift through the water, so the ground sway across is the current's), the biases at 0.
@@ -329,9 +332,10 @@ class DisturbanceObserver:
         self._keep_warp_length()
 
     def _keep_warp_length(self) -> None:
-        """Put the gear back at its reset distance from the towing point (the taut prediction keeps that distance;
-        the update's corrections of the ship's position and of the gear would otherwise erode it)."""
-        if self.warp_distance is None:
+        """Put the gear back at the low-passed distance from the towing point when the prediction's trawl keeps its
+        distance (the taut warp: the update's corrections of the ship's position and of the gear would otherwise
+        erode it); the elastic warp's distance is the filter's estimate, left as it is."""
+        if self.warp_distance is None or not self.pred.model.trawl.fixed_distance:
             return
         z, iz = self.z, self.iz
         tx, ty = self.pred.model.trawl.tow_point(np, z[iz["x"]], z[iz["y"]], z[iz["psi"]])

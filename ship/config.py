@@ -293,14 +293,17 @@ class ThrusterConfig(Frozen):
     supply: Optional[ThrusterSupply] = None  # None: a power source outside the model (no charge, no cap)
 
 
-TOWED_GEAR_FIELDS = ("gear_mass_t", "gear_added_mass_t", "warp_axial_stiffness_MN", "warp_weight_in_water_N_m")
+TrawlModelName = Literal["towed_gear", "quasi_static_gear", "taut", "constant_pull"]  # ship.trawl.TRAWLS
+WARP_FIELDS = ("warp_axial_stiffness_MN", "warp_weight_in_water_N_m")
+TRAWL_FIELDS = {"towed_gear": ("gear_mass_t", "gear_added_mass_t") + WARP_FIELDS, "quasi_static_gear": WARP_FIELDS}
 
 
 class TrawlConfig(Frozen):
     """Warp, gear and pull (ship.trawl). ``model``: towed_gear (gear mass on an elastic warp, towed through the
-    water), taut (massless gear on a taut warp: the MPC's smooth form) or constant_pull (the paper's)."""
+    water), quasi_static_gear (the same without the gear's inertia: the MPC's prediction form), taut (massless gear
+    on a taut warp) or constant_pull (the paper's)."""
 
-    model: Literal["towed_gear", "taut", "constant_pull"]
+    model: TrawlModelName
     pull_t: NonNegative  # gear drag at the reference speed through the water, t
     warp_length_m: Positive  # unstretched horizontal length of warp out
     tow_point_x_lpp: float
@@ -313,12 +316,13 @@ class TrawlConfig(Frozen):
 
     def problems(self) -> list[str]:
         """What ``model`` needs that this section lacks (empty when complete): towed_gear needs the gear and warp
-        fields and a drag that grows with the gear's speed (pull_speed_exponent >= 1)."""
-        if self.model != "towed_gear":
+        fields, quasi_static_gear the warp fields, both a drag that grows with the gear's speed
+        (pull_speed_exponent >= 1)."""
+        if self.model not in TRAWL_FIELDS:
             return []
-        found = [f"key '{key}' is required" for key in TOWED_GEAR_FIELDS if getattr(self, key) is None]
+        found = [f"key '{key}' is required" for key in TRAWL_FIELDS[self.model] if getattr(self, key) is None]
         if self.pull_speed_exponent < 1.0:
-            found.append(f"key 'pull_speed_exponent' must be >= 1 for a gear with mass, got {self.pull_speed_exponent}")
+            found.append(f"key 'pull_speed_exponent' must be >= 1 for a gear on an elastic warp, got {self.pull_speed_exponent}")
         return found
 
     @model_validator(mode="after")

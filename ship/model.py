@@ -39,7 +39,7 @@ class ModelOptions:
     current: 'relative_velocity' (hydrodynamic forces on the velocity through the water; default) or
         'load' (paper 004 eq 19: a DNV current load on a model that ignores current in the kinematics).
         Never both: that would count the current twice.
-    trawl_model: None (the vessel's), 'towed_gear', 'taut' or 'constant_pull' (ship.trawl).
+    trawl_model: None (the vessel's), 'towed_gear', 'quasi_static_gear', 'taut' or 'constant_pull' (ship.trawl).
     thrust_command_limit: None (the thruster's effective maximum) or a larger limit in N, for capability
         searches that ask how much thrust a case would need beyond the installed unit.
     thruster_supply: True (the vessel's ``thruster.supply``: the PTO charges the engine and caps the thrust) or

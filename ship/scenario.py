@@ -18,6 +18,7 @@ from pydantic import Field, field_validator
 from . import units
 from .beaufort import sea_state
 from .configbase import ConfigError, Frozen, parse_mapping, read_yaml, resolve_config_path
+from .config import TrawlModelName
 from .model import ENVIRONMENT, ModelOptions, ShipModel, load_model
 from .wind import ONE_MINUTE_TO_HOURLY_FACTOR, height_corrected_speed
 
@@ -52,7 +53,7 @@ class CurrentSpec(Frozen):
 
 class TrawlSpec(Frozen):
     pull_t: Optional[NonNegative] = None  # default: the vessel's
-    model: Optional[Literal["towed_gear", "taut", "constant_pull"]] = None  # default: the vessel's (ship.trawl)
+    model: Optional[TrawlModelName] = None  # default: the vessel's (ship.trawl)
 
 
 class ScenarioConfig(Frozen):

@@ -37,8 +37,24 @@ Models (by name, ``TRAWLS``; ModelOptions.trawl_model selects one, the vessel fi
     unchanged (the acceleration is zero there), the gear keeps its own mass whenever its drag is light (a
     slow gear, as in a snatch), and with ``substep`` None (the continuous dynamics) the physics is exact.
 
-``taut``: the smooth prediction form (the MPC's): a massless gear on an always taut, inextensible warp,
-    dragged along the warp with the towing point's velocity through the water (a tractrix relative to the
+``quasi_static_gear`` (the MPC's prediction form): the towed gear without its inertia, on the same elastic
+    catenary warp. States gear_x, gear_y. With m + m_a = 0 the gear's equation is a drag balance, the gear moves
+    through the water towards the towing point at the speed whose drag is the warp's tension:
+
+        d(gear)/dt = current - V_ref (T(d - L) / pull)^(1/k) e
+
+    This is the towed gear's slow mode (a singular perturbation: the fast mode is the drag relaxation, 9 1/s at
+    3 kn). Linearised along the warp at the steady tow, (m + m_a) z^2 + c z + dT/ds = 0 has the roots -0.265 and
+    -8.98 1/s for the trawler (c = k pull / V_ref = 508 kN s/m, dT/ds = 131 kN/m at 40 t, m + m_a = 55 t);
+    without the mass the one root is -(dT/ds) / c = -0.258 1/s (tests/test_quasi_static_gear.py). The warp
+    slackens as the plant's does: when the towing point moves towards the gear the distance falls below L, the
+    catenary's tension drops (12 kN at 100 m short) and the gear creeps on at the speed of that drag (0.27 m/s),
+    where the taut model's pull would grow with the approach speed. Steady states are the towed gear's (the same
+    distance L + s(T) at the same pull). A pull below ``PULL_FLOOR_N`` (no trawl out) moves the gear with that
+    pull's drag coefficient, which keeps its speed bounded.
+
+``taut``: a smooth prediction form (the MPC's before issue 18 item 4): a massless gear on an always taut,
+    inextensible warp, dragged along the warp with the towing point's velocity through the water (a tractrix relative to the
     water). States gear_x, gear_y; T = pull (v_a / V_ref)^k with v_a the towing point's velocity through the
     water along the warp. No switching, no projection, smooth in every state (k = 2).
 
@@ -57,6 +73,7 @@ from .registry import Registry
 TRAWLS: Registry = Registry("trawl")
 GEAR_POSITION = ("gear_x", "gear_y")
 GEAR_VELOCITY = ("gear_vx", "gear_vy")
+ELASTIC_WARP_MODELS = ("towed_gear", "quasi_static_gear")  # the models on the elastic catenary warp
 SPEED_FLOOR = 1e-3  # m/s: |w| is sqrt(w.w + SPEED_FLOOR^2), so the drag's direction is smooth at rest in the water
 
 
@@ -78,6 +95,7 @@ class Trawl:
     reference_speed: float  # m/s, gear speed through the water at which the drag equals the reference pull
     speed_exponent: float  # k in pull (V / V_ref)^k
     states: ClassVar[tuple[str, ...]] = ()  # the gear states the model integrates (the others are held)
+    fixed_distance: ClassVar[bool] = False  # the kinematics keep the towing point-gear distance (the taut warp's)
 
     def tow_point(self, xp, x, y, psi):
         """Earth position (m) of the towing point of a ship at (x, y) heading psi."""
@@ -150,28 +168,23 @@ class Trawl:
 
 
 @dataclass(frozen=True)
-class TowedGear(Trawl):
-    """A gear of mass and added mass on an elastic catenary warp, towed through the water (module docstring)."""
+class ElasticWarpTrawl(Trawl):
+    """A gear on the elastic catenary warp of the module docstring: the tension law T(d - L) and its inverse."""
 
-    gear_mass: float = 0.0  # kg, in air
-    added_mass: float = 0.0  # kg
     warp_stiffness: float = 0.0  # N/m, EA / L of the warps together
     sag_constant: float = 0.0  # N^2 m, w_c^2 L^3 / 24 (w_c: weight per metre in water, N/m, warps together)
-    states: ClassVar[tuple[str, ...]] = GEAR_POSITION + GEAR_VELOCITY
+    model_name: ClassVar[str] = "elastic warp"  # the model's name in TRAWLS, for the messages
     HALLEY_ITERATIONS: ClassVar[int] = 3
-    RK4_DRAG_LIMIT: ClassVar[float] = 2.0
 
     def __post_init__(self) -> None:
-        if not (self.gear_mass > 0 and self.added_mass >= 0 and self.warp_stiffness > 0 and self.sag_constant > 0):
-            raise ValueError("towed_gear needs a positive gear mass, warp stiffness and warp weight and a non-negative added mass")
-        if self.speed_exponent < 1.0:
-            raise ValueError(f"towed_gear needs a drag speed exponent >= 1 (a drag that vanishes with the gear's speed), "
-                             f"got {self.speed_exponent}")
+        if not (self.warp_stiffness > 0 and self.sag_constant > 0):
+            raise ValueError(f"{self.model_name} needs a positive warp stiffness and warp weight")
+        self._check_exponent()
 
-    @property
-    def inertia(self) -> float:
-        """m + m_a (kg)."""
-        return self.gear_mass + self.added_mass
+    def _check_exponent(self) -> None:
+        if self.speed_exponent < 1.0:
+            raise ValueError(f"{self.model_name} needs a drag speed exponent >= 1 (a drag that vanishes with the "
+                             f"gear's speed), got {self.speed_exponent}")
 
     def tension(self, xp, stretch):
         """Horizontal warp tension (N) at ``stretch`` = d - L (m): the root of f(T) = T^3 / k - s T^2 - a = 0.
@@ -196,6 +209,36 @@ class TowedGear(Trawl):
     def stiffness(self, tension):
         """dT/ds (N/m) at ``tension`` (N): 1 / (1 / k + 2 a / T^3), at most EA / L."""
         return 1.0 / (1.0 / self.warp_stiffness + 2.0 * self.sag_constant / tension**3)
+
+    def initial_distance(self, speed: np.ndarray, pull: np.ndarray) -> np.ndarray:
+        """L + s(T) at the steady pull T; L without drag (at rest in the water or no trawl out). A drag below the
+        warp's pull with the gear under the towing point, T(-L) (5.4 kN for the trawler, below 0.18 m/s), has no
+        steady tow on this warp (the sag term would put the gear ahead of the towing point): the gear starts
+        under the towing point, d = 0."""
+        tension = self.steady_pull(speed, pull)
+        towing = tension > 0.0
+        return np.fmax(self.warp_length + np.where(towing, self.stretch(np.where(towing, tension, 1.0)), 0.0), 0.0)
+
+
+@dataclass(frozen=True)
+class TowedGear(ElasticWarpTrawl):
+    """A gear of mass and added mass on an elastic catenary warp, towed through the water (module docstring)."""
+
+    gear_mass: float = 0.0  # kg, in air
+    added_mass: float = 0.0  # kg
+    states: ClassVar[tuple[str, ...]] = GEAR_POSITION + GEAR_VELOCITY
+    model_name: ClassVar[str] = "towed_gear"
+    RK4_DRAG_LIMIT: ClassVar[float] = 2.0
+
+    def __post_init__(self) -> None:
+        if not (self.gear_mass > 0 and self.added_mass >= 0 and self.warp_stiffness > 0 and self.sag_constant > 0):
+            raise ValueError("towed_gear needs a positive gear mass, warp stiffness and warp weight and a non-negative added mass")
+        self._check_exponent()
+
+    @property
+    def inertia(self) -> float:
+        """m + m_a (kg)."""
+        return self.gear_mass + self.added_mass
 
     def eigenfrequency(self, tension) -> float:
         """Undamped warp-gear eigenfrequency (rad/s) at ``tension`` (N): sqrt(dT/ds / (m + m_a))."""
@@ -230,14 +273,25 @@ class TowedGear(Trawl):
         state[:, idx["gear_vx"]] = u * np.cos(psi) - v * np.sin(psi)
         state[:, idx["gear_vy"]] = u * np.sin(psi) + v * np.cos(psi)
 
-    def initial_distance(self, speed: np.ndarray, pull: np.ndarray) -> np.ndarray:
-        """L + s(T) at the steady pull T; L without drag (at rest in the water or no trawl out). A drag below the
-        warp's pull with the gear under the towing point, T(-L) (5.4 kN for the trawler, below 0.18 m/s), has no
-        steady tow on this warp (the sag term would put the gear ahead of the towing point): the gear starts
-        under the towing point, d = 0."""
-        tension = self.steady_pull(speed, pull)
-        towing = tension > 0.0
-        return np.fmax(self.warp_length + np.where(towing, self.stretch(np.where(towing, tension, 1.0)), 0.0), 0.0)
+
+@dataclass(frozen=True)
+class QuasiStaticGear(ElasticWarpTrawl):
+    """The towed gear without its inertia: in drag balance with the elastic warp at every instant (module docstring)."""
+
+    states: ClassVar[tuple[str, ...]] = GEAR_POSITION
+    model_name: ClassVar[str] = "quasi_static_gear"
+    PULL_FLOOR_N: ClassVar[float] = 1e4  # N: the drag coefficient of a gear lighter than this (none out) is this one's
+
+    def loads(self, xp, s: dict, env: dict, substep=None) -> TrawlLoads:
+        ex, ey, dist, _, cs = self._warp(xp, s)
+        tension = self.tension(xp, dist - self.warp_length)
+        # the drag pull (|w| / V_ref)^k balances the tension: the gear moves through the water towards the towing
+        # point at the speed whose drag is the tension
+        ratio = tension / xp.fmax(env["pull"], self.PULL_FLOOR_N)
+        speed = self.reference_speed * (xp.sqrt(ratio) if self.speed_exponent == 2.0 else ratio ** (1.0 / self.speed_exponent))
+        rates = {"gear_x": env["current_north"] - speed * ex, "gear_y": env["current_east"] - speed * ey}
+        forces, on_ship = self._on_ship(xp, tension, ex, ey, cs, env["pull"])
+        return TrawlLoads(forces, rates, on_ship)
 
 
 @dataclass(frozen=True)
@@ -245,6 +299,7 @@ class TautTrawl(Trawl):
     """Massless gear on an always taut, inextensible warp, a tractrix relative to the water (module docstring)."""
 
     states: ClassVar[tuple[str, ...]] = GEAR_POSITION
+    fixed_distance: ClassVar[bool] = True
 
     def loads(self, xp, s: dict, env: dict, substep=None) -> TrawlLoads:
         ex, ey, dist, (vn, ve), cs = self._warp(xp, s)
@@ -268,6 +323,7 @@ class ConstantPullTrawl(Trawl):
 
 
 TRAWLS.register("towed_gear")(TowedGear)
+TRAWLS.register("quasi_static_gear")(QuasiStaticGear)
 TRAWLS.register("taut")(TautTrawl)
 TRAWLS.register("constant_pull")(ConstantPullTrawl)
 
@@ -282,9 +338,11 @@ def build_trawl(cfg, lpp: float) -> Trawl:
         raise ConfigError(f"trawl model '{cfg.model}': " + "; ".join(problems))
     common = dict(x_tow=cfg.tow_point_x_lpp * lpp, warp_length=cfg.warp_length_m,
                   reference_speed=knots_to_ms(cfg.reference_speed_kn), speed_exponent=cfg.pull_speed_exponent)
-    if cfg.model != "towed_gear":
+    if cfg.model not in ELASTIC_WARP_MODELS:
         return TRAWLS.get(cfg.model)(**common)
     weight = cfg.warp_weight_in_water_N_m
-    return TowedGear(**common, gear_mass=cfg.gear_mass_t * 1e3, added_mass=cfg.gear_added_mass_t * 1e3,
-                     warp_stiffness=cfg.warp_axial_stiffness_MN * 1e6 / cfg.warp_length_m,
-                     sag_constant=weight * weight * cfg.warp_length_m**3 / 24.0)
+    warp = dict(warp_stiffness=cfg.warp_axial_stiffness_MN * 1e6 / cfg.warp_length_m,
+                sag_constant=weight * weight * cfg.warp_length_m**3 / 24.0)
+    if cfg.model == "quasi_static_gear":
+        return QuasiStaticGear(**common, **warp)
+    return TowedGear(**common, **warp, gear_mass=cfg.gear_mass_t * 1e3, added_mass=cfg.gear_added_mass_t * 1e3)

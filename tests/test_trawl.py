@@ -79,7 +79,7 @@ def test_gear_states_are_named_and_integrated(trawler):
 
 
 # ------------------------------------------------------------------------------------------- steady tow
-@pytest.mark.parametrize("trawl", ["towed_gear", "taut"])
+@pytest.mark.parametrize("trawl", ["towed_gear", "quasi_static_gear", "taut"])
 def test_steady_pull_at_3_kn_is_40_t(trawl):
     """88 rpm in calm water settles at 3.00 kn with the warp carrying the 40 t (paper 004 s2.3), the gear astern."""
     model = load_model("trawler", ModelOptions(trawl_model=trawl))
@@ -92,7 +92,7 @@ def test_steady_pull_at_3_kn_is_40_t(trawl):
     assert units.ms_to_knots(s[0, IDX["u"]]) == pytest.approx(3.00, abs=0.005)
     assert f["warp_tension"][0] == pytest.approx(PULL, rel=0.005)
     tx = s[0, IDX["x"]] + model.trawl.x_tow
-    expected = 500.0 + (2.707 if trawl == "towed_gear" else 0.0)
+    expected = 500.0 + (0.0 if trawl == "taut" else 2.707)
     assert tx - s[0, IDX["gear_x"]] == pytest.approx(expected, abs=0.02)
     assert abs(s[0, IDX["gear_y"]]) < 1e-6 and abs(s[0, IDX["psi"]]) < 1e-9
 
@@ -120,7 +120,7 @@ def hold_heading(model, psi_deg: float, current: tuple, duration: float = 1500.0
     return s, env
 
 
-@pytest.mark.parametrize("trawl", ["towed_gear", "taut"])
+@pytest.mark.parametrize("trawl", ["towed_gear", "quasi_static_gear", "taut"])
 def test_warp_lines_up_with_the_water_in_a_cross_current(trawl):
     """A ship making good a ground track north in a 0.75 m/s current setting west heads into it.
 
@@ -384,6 +384,12 @@ def test_towed_gear_config_needs_its_fields():
         del data["trawl"][key]
     data["trawl"]["model"] = "taut"
     model_from(data)  # the taut form needs none of them
+    data["trawl"]["model"] = "quasi_static_gear"  # the massless gear needs the warp's fields
+    with pytest.raises(ConfigError, match=r"key 'trawl': .*trawl model 'quasi_static_gear': key 'warp_axial_stiffness_MN' is "
+                                          r"required; key 'warp_weight_in_water_N_m' is required"):
+        model_from(data)
+    data["trawl"].update(warp_axial_stiffness_MN=70.0, warp_weight_in_water_N_m=53.0)
+    assert model_from(data).trawl.states == ("gear_x", "gear_y")  # and not the gear's mass
     from ship.config import parse_vessel
     from ship.model import ShipModel
 
