@@ -127,9 +127,10 @@ class MPCController(Controller):
         for i in np.flatnonzero(self.legs.changed):
             self.ships[i].change_leg(legs_of(self.context.track, old[i]), self.legs.leg_pose(i))
 
-    def _path_references(self, i: int, decoded: Mapping[str, np.ndarray]) -> tuple[np.ndarray, tuple[float, float, float]]:
+    def _path_references(self, i: int, decoded: Mapping[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
         """Ship i's path at the plan's nodes, (K + 1, 3): (x, y) m and course rad in its leg's frame, where the ship
-        would be at its present ground speed along the path; and its gear's leg (start x, y, course) in that frame."""
+        would be at its present ground speed along the path; and its gear's leg at each node, (K + 1, 3): start (x, y)
+        m and course rad in that frame (``_gear_legs``)."""
         st, grid = self.guide.last_state, self.build.grid
         leg = self.legs.leg_pose(i)
         turn = leg[2] - st.course[i]  # leg frame -> the path's frame
@@ -138,9 +139,23 @@ class MPCController(Controller):
         s = st.path_s[i] + speed * grid.node_times
         north, east, course = self.guide.paths[i].at(s)
         x, y = to_frame(north, east, leg)
-        gn, ge, gc = legs_of(self.context.track, st.gear_leg[i])
+        gn, ge, gc = legs_of(self.context.track, self._gear_legs(i, leg))
         gx, gy = to_frame(gn, ge, leg)
-        return (np.stack([x, y, wrap(course - leg[2])], axis=1), (float(gx), float(gy), float(wrap(np.asarray(gc - leg[2])))))
+        return np.stack([x, y, wrap(course - leg[2])], axis=1), np.stack([gx, gy, wrap(gc - leg[2])], axis=1)
+
+    def _gear_legs(self, i: int, leg: tuple[float, float, float]) -> np.ndarray:
+        """The leg (index) ship i's gear is on at each of the plan's nodes, (K + 1,): the gear's active leg now, and
+        at each later node the leg the env would give the gear where the last plan put it then (envs.track.advance:
+        past a waypoint's perpendicular, the next leg). The corridor bounds each node's gear against that leg: against
+        the present leg throughout, a plan that takes the gear round a corner pays the next leg's positions as
+        corridor exits and holds the ship back from the turn."""
+        now = self.guide.last_state.gear_leg[i]
+        legs = np.full(self.build.grid.intervals + 1, now)
+        plan = self.ships[i].planned_positions()
+        if plan is not None and "gear_x" in plan and np.isfinite(plan["gear_x"]).all() and np.isfinite(plan["gear_y"]).all():
+            north, east = to_earth(plan["gear_x"], plan["gear_y"], leg)
+            legs = self.context.track.advance(legs, north, east)
+        return legs
 
     def act(self, obs: np.ndarray, info: Mapping[str, np.ndarray]) -> np.ndarray:
         a = self._check_obs(obs)

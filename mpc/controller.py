@@ -257,7 +257,7 @@ class ShipMpc:
         gear to keep the track; 0 on the ship's task). ``path``: the ship's path at the plan's nodes, (intervals + 1,
         3) of (x m, y m, course rad) in the leg's frame (mpc.shooting PATH_PARAMETERS; None: the leg itself);
         ``gear_leg``: the gear's leg (start x m, y m, course rad) in that frame, which the corridor bounds the gear's
-        distance from (None: the ship's leg)."""
+        distance from, one for the plan or one row per node, (intervals + 1, 3) (None: the ship's leg)."""
         started, cpu = time.perf_counter(), time.thread_time()
         self.counters.samples += 1
         self._shifted = False
@@ -297,11 +297,11 @@ class ShipMpc:
         self.last_p = p  # the parameters of this interval, for the filter's next time update
         x = obs.prediction_state()
         refs = self.references(x, env, p, line_m)
-        if gear_leg is not None:
-            refs.update(zip(GEAR_LEG_PARAMETERS, gear_leg))
         c = node_cost_parameters(self.config, self.build.grid.lengths, refs)  # a row per node
         if path is not None:  # the path's point and course at each node
             c[:, [COST_PARAMETERS.index(n) for n in PATH_PARAMETERS]] = path
+        if gear_leg is not None:  # the gear's leg, for the plan or at each node
+            c[:, [COST_PARAMETERS.index(n) for n in GEAR_LEG_PARAMETERS]] = gear_leg
         note = self._note
         note.c = c
         if not self.started:

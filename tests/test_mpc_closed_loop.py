@@ -272,3 +272,41 @@ def test_on_the_gear_s_line_the_references_carry_the_line_and_the_settled_crab()
     line_ship._crab = None
     refs = line_ship.references(line_x, known, line_ship.observer.parameters(known), line_m=0.0)
     assert line_ship._crab is None and refs["heading_ref"] == pytest.approx(math.asin(0.9), abs=1e-12)
+
+
+# ------------------------------------------------------------------------------------------ 6. the gear's corridor at a corner
+def test_round_a_corner_each_node_bounds_the_gear_against_the_leg_it_will_be_on():
+    """The corridor bounds each node's gear against the leg the env would give the gear there (agents.mpc_controller
+    ``_gear_legs``, from the last plan's gear positions). The dogleg (configs/envs/trackkeeping_dogleg_starboard.yaml):
+    900 m north, then 60 deg to starboard. A plan whose gear passes north 900 m (the perpendicular through the
+    waypoint, envs.track.advance) is bounded against the second leg from that node on: in the first leg's frame
+    its start (900, 0) m and its course +60 deg. Against the present leg at every node (before), the plan paid the
+    next leg's positions as corridor exits and held the ship back from the turn: validation seed 900001, BF 7 and 9
+    from the port beam, the gear 42 and 37 m RMS with success 0, against 27 and 22 m with success 1 (the note of
+    this change). A plan that is not finite leaves every node on the present leg."""
+    from mpc.shooting import COST_PARAMETERS, GEAR_LEG_PARAMETERS
+
+    env = TrackKeepingVectorEnv(1, config="trackkeeping_dogleg_starboard", time_limit_s=100.0)
+    ctl = agents.make("mpc", agents.ControllerContext.from_env(env))
+    obs, _ = env.reset(seed=3)
+    ctl.reset(1)
+    info = reset_instruments(env)
+    obs, *_, step_info = env.step(ctl.act(obs, info))
+    ship = ctl.ships[0]
+    nodes = ctl.build.grid.intervals + 1
+    crossing = nodes // 2
+    gear_x = np.where(np.arange(nodes) < crossing, 880.0 - np.arange(nodes), 905.0 + np.arange(nodes))
+    plans = iter([{"x": gear_x + 500.0, "y": np.zeros(nodes), "gear_x": gear_x, "gear_y": np.full(nodes, -20.0)},
+                  {"x": gear_x, "y": np.zeros(nodes), "gear_x": np.full(nodes, np.nan), "gear_y": np.zeros(nodes)}])
+    ship.planned_positions = lambda: next(plans)
+    columns = [COST_PARAMETERS.index(n) for n in GEAR_LEG_PARAMETERS]
+    legs = []
+    for _ in range(2):
+        obs, *_, step_info = env.step(ctl.act(obs, instrument_info(step_info)))
+        legs.append(ship._note.c[:, columns])
+    first = np.zeros((crossing, 3))
+    second = np.tile([900.0, 0.0, math.radians(60.0)], (nodes - crossing, 1))
+    # the track's waypoints are stored rounded (the course within 1.3e-5 rad of 60 deg)
+    np.testing.assert_allclose(legs[0][:, :2], np.vstack([first, second])[:, :2], atol=0.05)
+    np.testing.assert_allclose(legs[0][:, 2], np.vstack([first, second])[:, 2], atol=1e-4)
+    np.testing.assert_allclose(legs[1], np.zeros((nodes, 3)), atol=1e-9)
