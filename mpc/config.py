@@ -73,6 +73,11 @@ class GearSpec(Frozen):
     heading_reference: Literal["trim", "current"] = "trim"
     heading_weight: NonNegative = 0.01
     crab_refresh_s: Positive = 30.0
+    # the leg the corridor bounds each node's gear against: ``node``, the leg the env would give the gear where the
+    # last plan put it at that node (past a waypoint's perpendicular, the next), or ``present``, the gear's present leg
+    # at every node (the ablation: round a corner the plan paid the next leg's positions as corridor exits and held the
+    # ship back from the turn, docs/benchmark.md "The MPC round a corner")
+    corridor_leg: Literal["node", "present"] = "node"
 
 
 class Scales(Frozen):

@@ -20,20 +20,21 @@ their priors say (the old ambiguity). The process model is the prediction (smoot
 interval with the inputs that reproduce the commands the controller sent; the biases reach the MPC's prediction as
 its bias parameters (``parameters``).
 
-The gear's drag is not a separate state, because it is not observable apart from the biases: the pull (ENVIRONMENT
-``pull``, the drag at the reference speed) enters the prediction only through the warp's tension on the ship,
-T = pull (v_a / V_ref)^2 along the warp at the towing point, i.e. only through u', v', r' (the taut gear's kinematics
-and every measured signal are independent of it), so d(x')/d(pull) = (v_a / V_ref)^2 M^-1 (e_x, e_y, x_tow e_y) is at
-every state a combination of the three bias columns, with no residual (tests/test_mpc_observer.py). In a steady tow
-that combination is constant, so the direction (d pull, -c d pull) of the augmented filter is unobservable: a drag
-state would take whatever share of the surge load its prior gave it, a head-wind error as gear drag as readily as a
-heavier net. It would become observable only through changes of the combination (speed through the water, the
-warp's bearing in a turn), against biases that random-walk over the same minutes. The one measured quantity that
-depends on the tension alone, the warp's catenary stretch seen by the trawl positioning, moves by 0.6 m for a 20 %
-heavier gear (2.7 to 3.3 m on the trawler's 500 m warps), below the 5 m the positioning is assumed good to. So a
-heavier gear is learnt as bias_u (its sway and yaw parts, when the warp is off the centreline, as bias_v and
-bias_r): its extra drag, 78 kN or 0.011 m/s^2 on the surge mass for the generalisation suite's 48 t gear, is found
-within about a minute (tests/test_mpc_observer.py), and the prediction carries it as that bias over the horizon.
+The gear's drag is not a separate state, because it is not observable apart from the biases. In the shipped
+prediction (the quasi-static gear, ship.trawl) the warp's tension is T(d - L) of the towing point-gear distance d,
+whatever the pull, and the pull (ENVIRONMENT ``pull``, the drag at the reference speed) sets only the gear's speed
+through the water, V_ref sqrt(T / pull): at a state it moves no acceleration of the ship, only the gear's rates
+(tests/test_mpc_observer.py). A heavier gear therefore shows only as a longer warp in the steady tow, 0.6 m for a
+20 % heavier gear (2.7 to 3.3 m of stretch on the trawler's 500 m warps), below the 5 m the trawl positioning is
+assumed good to. (With the taut prediction, T = pull (v_a / V_ref)^2, d(x')/d(pull) is at every state a combination
+of the three bias columns: the direction (d pull, -c d pull) of the augmented filter is unobservable outright.) A
+drag state would take whatever share of the surge load its prior gave it, a head-wind error as gear drag as readily
+as a heavier net. So a heavier gear is learnt as bias_u (its sway and yaw parts, when the warp is off the
+centreline, as bias_v and bias_r): its extra drag, 78 kN or 0.011 m/s^2 on the surge mass for the generalisation
+suite's 48 t gear, and the prediction carries it as that bias over the horizon. The elastic warp makes the surge
+load depend on the estimated distance (131 kN per metre of stretch at 40 t), so the biases settle more slowly than
+with the taut warp, whose tension followed the measured speed: a head wind's drag to within 10 % in 60-90 s rather
+than 20 s (tests/test_mpc_observer.py).
 Measurements, from envs.observations and agents.base's instruments (SI via decode):
 
     x (along-track, dead-reckoned / waypoint distance), y (cross-track, GNSS), psi (gyro), u, v (GNSS velocity

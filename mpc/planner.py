@@ -19,7 +19,8 @@ import numpy as np
 
 from .config import MpcConfig
 from .qp import INF, GaussNewtonQp, QpResult
-from .shooting import COST_PARAMETERS, CONSTRAINTS, GEAR_LEG_PARAMETERS, PATH_PARAMETERS, SLACKS, ShootingFunction
+from .shooting import (COST_PARAMETERS, CONSTRAINT_SLACK, CONSTRAINTS, GEAR_LEG_PARAMETERS, PATH_PARAMETERS, SLACKS,
+                       ShootingFunction)
 
 
 TURN = 2.0 * math.pi
@@ -351,7 +352,7 @@ def constraint_upper_bounds(config: MpcConfig) -> np.ndarray:
     """Upper bounds of the soft constraints g <= s (0: active; INF: the constraint is off, e.g. torque unconstrained)."""
     up = np.zeros(len(CONSTRAINTS))
     if not config.constraints.torque:
-        up[CONSTRAINTS.index("torque")] = INF
+        up[[i for i, name in enumerate(CONSTRAINTS) if CONSTRAINT_SLACK[name] == "torque"]] = INF
     return up
 
 

@@ -23,7 +23,11 @@ What differs from the plant (ship.integrator over ship.model), and why:
   of the set thrust, and the shaft generator's torque on the engine, are the force code's (ship.thruster
   ``pto_share``: the engine's spare torque less the governor's reserve), so the plan never counts on more thrust
   than the plant gives. The azimuth is never wrapped;
-* the trawl model may be replaced (``PredictionSpec.trawl_model``: the smooth taut variant);
+* the trawl model may be replaced (``PredictionSpec.trawl_model``; the shipped configs predict with
+  ``quasi_static_gear``, the plant's towed gear without its inertia, whose warp slackens as the plant's when the
+  ship swings back towards its gear: the drag relaxation it drops, 9 1/s, is faster than the 0.625 s RK4 step
+  could follow. The ``taut`` warp of before pulled harder the faster the ship closed on its gear, and its
+  rollouts from such states left the finite numbers, issue 18 item 4);
 * the second shaft, the overload timer and the overload integral are left out (a twin screw is predicted with both shafts at n);
 * the shaft and governor ODE are kept (the governor's slow pole makes n = n_ref a poor prediction);
 * three body-axis acceleration biases (``bias_u``, ``bias_v`` m/s^2, ``bias_r`` rad/s^2) are added to
@@ -187,11 +191,25 @@ class Prediction:
         values = self.bundle.signals(self.full_state(x), p[: len(ENVIRONMENT)])
         return {n: values[self.bundle.signal_names.index(n)] for n in SIGNALS}
 
+    def engine_demand_ratio(self, x, load):
+        """The governor's torque demand over the engine's rating at state x (SX): D / Q_rated, D = k_p (n_ref - n) +
+        governor (ship.plant, constant_rpm), the torque it asks of the engine before the torque limiter clips it; in
+        steady running the engine's load ``load`` (L). Constraining L alone has no way out of the limiter: once the
+        plan's set point asks more than the engine gives, n stops following n_ref, L sits at Q_max / Q_rated with no
+        gradient in the set point, and the torque's slack became a constant the QP paid (0.1 over 30 s of a BF 9
+        turn, 1.05 Q_rated, issue 18). The demand keeps the set point's gradient k_p there. Other engine modes and
+        an ideal shaft: ``load``."""
+        engine = self.model.engine
+        if engine is None or engine.mode != "constant_rpm" or "governor" not in self.ix:
+            return load
+        n, n_ref, gov = x[self.ix["n"]], x[self.ix["n_ref"]], x[self.ix["governor"]]
+        return (engine.kp * (n_ref - n) + gov) / engine.rated_torque
+
     def task_expressions(self, x, p) -> dict:
         """What the trawl task scores, at state x (SX, the track frame of the active leg), from the model's own force
         code: ``gear_cross_track`` (m, the gear's y), ``gear_cross_rate`` (m/s, its ground velocity across the track),
-        ``trawl_speed`` (m/s, ShipModel.trawl_speed: the gear's speed through the water; the taut gear moves with
-        the towing point's water velocity along the warp) and ``gear_distance`` (m, towing point to gear). Without
+        ``trawl_speed`` (m/s, ShipModel.trawl_speed: the gear's speed through the water, the rate of its position
+        states less the current) and ``gear_distance`` (m, towing point to gear). Without
         gear states the ship stands in: y, 0, |V_water| and 0."""
         m = self.model
         s = dict(zip(STATE, ca.vertsplit(self.full_state(x))))

@@ -13,7 +13,9 @@ are defined here, once, against the prediction's names:
     input residuals   rudder_rate, rpm_rate, azimuth_rate, thrust_rate (the last two: the pod's slew and the thrust's
                       change the commanded force makes, mpc.prediction.Prediction.thruster_motion)
     constraints       torque  L - limit (L = (Q_prop + Q_PTO) / Q_rated, the engine's load with the thruster's
-                      shaft-generator share: ship.overload.engine_load_ratio),  power  P / P_rated - limit,
+                      shaft-generator share: ship.overload.engine_load_ratio),  torque_demand  the governor's
+                      torque demand D / Q_rated - limit (Prediction.engine_demand_ratio; the same slack),
+                      power  P / P_rated - limit,
                       corridor  +-e - e_max,  heading  +-psi - psi_max   (each <= its slack; CONSTRAINT_SLACK)
 
 The task's point. The cross-track residual is the ship's y - y_ref: y_ref 0 on the ship's task; on the gear's
@@ -49,10 +51,10 @@ from .prediction import Prediction
 
 STATE_RESIDUALS = ("cross_track", "speed", "yaw_rate", "rudder", "thrust", "rpm", "heading", "thruster_side")
 INPUT_RESIDUALS = ("rudder_rate", "rpm_rate", "azimuth_rate", "thrust_rate")
-CONSTRAINTS = ("torque", "power", "corridor_starboard", "corridor_port", "heading_starboard", "heading_port")
+CONSTRAINTS = ("torque", "torque_demand", "power", "corridor_starboard", "corridor_port", "heading_starboard", "heading_port")
 SLACKS = ("torque", "power", "corridor", "heading")
-CONSTRAINT_SLACK = {"torque": "torque", "power": "power", "corridor_starboard": "corridor", "corridor_port": "corridor",
-                    "heading_starboard": "heading", "heading_port": "heading"}
+CONSTRAINT_SLACK = {"torque": "torque", "torque_demand": "torque", "power": "power", "corridor_starboard": "corridor",
+                    "corridor_port": "corridor", "heading_starboard": "heading", "heading_port": "heading"}
 # per node: the ship's path there (a point, m, and its course, rad, in the MPC's frame): the cross-track residual is the
 # distance from the path's tangent line at that point, the heading's reference and bound are about its course. The
 # default (0, 0, 0) at every node is the frame's x axis: e = y, as on a straight leg (mpc.controller.straight_path)
@@ -166,6 +168,7 @@ def constraint_expressions(pred: Prediction, x, p, c) -> ca.SX:
     psi = x[pred.ix["psi"]] - cp["path_course"]
     g = {
         "torque": sig["engine_load_ratio"] - cp["torque_limit"],
+        "torque_demand": pred.engine_demand_ratio(x, sig["engine_load_ratio"]) - cp["torque_limit"],
         "power": sig["thruster_power_ratio"] - cp["power_limit"],
         "corridor_starboard": e - cp["corridor_limit"],
         "corridor_port": -e - cp["corridor_limit"],

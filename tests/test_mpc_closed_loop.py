@@ -275,7 +275,8 @@ def test_on_the_gear_s_line_the_references_carry_the_line_and_the_settled_crab()
 
 
 # ------------------------------------------------------------------------------------------ 6. the gear's corridor at a corner
-def test_round_a_corner_each_node_bounds_the_gear_against_the_leg_it_will_be_on():
+@pytest.mark.parametrize("corridor_leg", ["node", "present"])
+def test_round_a_corner_each_node_bounds_the_gear_against_the_leg_it_will_be_on(corridor_leg):
     """The corridor bounds each node's gear against the leg the env would give the gear there (agents.mpc_controller
     ``_gear_legs``, from the last plan's gear positions). The dogleg (configs/envs/trackkeeping_dogleg_starboard.yaml):
     900 m north, then 60 deg to starboard. A plan whose gear passes north 900 m (the perpendicular through the
@@ -283,11 +284,14 @@ def test_round_a_corner_each_node_bounds_the_gear_against_the_leg_it_will_be_on(
     its start (900, 0) m and its course +60 deg. Against the present leg at every node (before), the plan paid the
     next leg's positions as corridor exits and held the ship back from the turn: validation seed 900001, BF 7 and 9
     from the port beam, the gear 42 and 37 m RMS with success 0, against 27 and 22 m with success 1 (the note of
-    this change). A plan that is not finite leaves every node on the present leg."""
+    this change). A plan that is not finite leaves every node on the present leg, as does the ablation
+    (``gear.corridor_leg: present``) whatever the plan."""
     from mpc.shooting import COST_PARAMETERS, GEAR_LEG_PARAMETERS
 
     env = TrackKeepingVectorEnv(1, config="trackkeeping_dogleg_starboard", time_limit_s=100.0)
-    ctl = agents.make("mpc", agents.ControllerContext.from_env(env))
+    name = {"node": "mpc", "present": "mpc_present_leg_corridor"}[corridor_leg]  # configs/agents/
+    ctl = agents.make(name, agents.ControllerContext.from_env(env))
+    assert ctl.config.gear.corridor_leg == corridor_leg
     obs, _ = env.reset(seed=3)
     ctl.reset(1)
     info = reset_instruments(env)
@@ -306,6 +310,8 @@ def test_round_a_corner_each_node_bounds_the_gear_against_the_leg_it_will_be_on(
         legs.append(ship._note.c[:, columns])
     first = np.zeros((crossing, 3))
     second = np.tile([900.0, 0.0, math.radians(60.0)], (nodes - crossing, 1))
+    if corridor_leg == "present":
+        second = np.zeros_like(second)
     # the track's waypoints are stored rounded (the course within 1.3e-5 rad of 60 deg)
     np.testing.assert_allclose(legs[0][:, :2], np.vstack([first, second])[:, :2], atol=0.05)
     np.testing.assert_allclose(legs[0][:, 2], np.vstack([first, second])[:, 2], atol=1e-4)

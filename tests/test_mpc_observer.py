@@ -14,11 +14,13 @@ so the observer's prior is off by that much (``_run``).
    by the anemometer: the estimated current is within 0.05 m/s of the true one (both components) from 30 s on
    (the two-axis log and the GNSS give both components from the second sample on; before the transverse log
    the sway dynamics had to find the cross component) and within 0.01 m/s at 300 s, and the surge bias stays
-   below 1e-3 m/s^2 (7 kN: what the taut trawl and the smoothing leave) from 60 s on.
+   below 1e-3 m/s^2 (7 kN: what the massless gear and the smoothing leave) from 60 s on.
 2. Current 0.5 m/s and BF 7 wind, both from ahead, no waves, the anemometer dead (the observer predicts no wind):
-   the whole wind drag is a bias the observer must find. From 60 s on, bias_u is within 10 % of the wind's surge
+   the whole wind drag is a bias the observer must find. From 90 s on, bias_u is within 10 % of the wind's surge
    load over the surge mass, X_wind / (m + m_x), computed from the plant's own force breakdown at the true
-   states (DNV-ST-0111: X = -0.7 q A_F cos(a), 52 kN here), and the current within 0.05 m/s.
+   states (DNV-ST-0111: X = -0.7 q A_F cos(a), 52 kN here), and the current within 0.05 m/s. (From 60 s with the
+   taut prediction: the elastic warp of the shipped quasi-static gear makes the surge load depend on the estimated
+   warp length, and the biases settle more slowly, as the independent linear filter of case 7 predicts.)
 2a. (issue 18 item 3) The current measured by the two-axis log, c = ground - water velocity (computed in the test from
    the plant's states), from the beam and from the quarter with the sea 30 deg off the wind; the old measurements
    (no transverse log) do worse. The gear's pull is seen by the prediction only as a combination of the three bias
@@ -178,7 +180,7 @@ def test_the_observer_finds_an_unmodelled_wind_load(setup):
     assert np.all(expected[60:] < -5e-3)  # a head wind: about 52 kN of drag on the trawler
     bias_u = np.array([h["bias_u"] for h in history])
     relative = np.abs(bias_u - expected) / np.abs(expected)
-    assert relative[60:].max() < 0.10, f"bias_u {bias_u[-1]:.3g} against the wind's {expected[-1]:.3g} m/s^2"
+    assert relative[90:].max() < 0.10, f"bias_u {bias_u[-1]:.3g} against the wind's {expected[-1]:.3g} m/s^2"
     cn = env[0, ENV_IDX["current_north"]]
     assert np.abs(np.array([h["current_north"] for h in history])[60:] - cn).max() < 0.05
 
@@ -226,37 +228,48 @@ def test_the_transverse_log_measures_a_current_from_the_beam_and_the_quarter(set
     assert old_error[10:].max() > sigma
 
 
-def test_the_prediction_sees_the_gear_drag_only_as_a_combination_of_the_three_biases(setup):
-    """Why the observer has no gear-drag state (mpc/observer.py): the pull enters the prediction only as the taut warp's
-    tension T = pull (v_a / V_ref)^2 along the warp at the towing point, so d(x')/d(pull) is nonzero in u', v', r'
-    only, where the biases act one each: d u'/d pull = -e_x (v_a / V_ref)^2 / (m + m_x), d v'/d pull = -e_y
-    (v_a / V_ref)^2 / (m + m_y), d r'/d pull = x_tow d v'/d pull (m + m_y) / (I_z + J_z) (the trawler's mass matrix is
-    diagonal: x_g = 0), e the unit vector from the towing point to the gear in body axes. With the gear dead astern of
-    a ship at 3 kn through the water (v_a = V_ref) that is -1 / (m + m_x) in surge alone; with the warp 20 deg to port
-    of dead astern, v_a = V_ref cos 20 deg and e = (-cos 20, -sin 20). Being the combination c(x) of the bias columns
-    at every state, the pull is not observable apart from them while c is constant (a steady tow)."""
+def _pull_sensitivity(pred, plant, angle_deg: float) -> tuple[np.ndarray, np.ndarray, dict]:
+    """d(x')/d(pull) and d(x')/d(biases) of prediction ``pred`` at the steady tow at 3 kn, the gear moved round the
+    towing point to ``angle_deg`` to port of dead astern (psi = 0: body axes are north, east), and the gear's unit
+    vector e and distance d from the towing point."""
     import casadi as ca
 
-    plant, _, build, _ = setup
-    pred, mass = build.pred, plant.mass
     x, u, p = pred.symbols()
     jac = ca.Function("pull_sensitivity", [x, u, p], [ca.jacobian(pred.continuous(x, u, p), p)])
     env = plant.environment(1)
-    state = plant.initial_state(V_TRAWL, 88 / 60, 0.0, 1, env)
-    x0 = pred.from_plant(state[0])
+    x0 = pred.from_plant(plant.initial_state(V_TRAWL, 88 / 60, 0.0, 1, env)[0])
     ix = pred.ix
     tx, ty = plant.trawl.tow_point(np, x0[ix["x"]], x0[ix["y"]], x0[ix["psi"]])
     distance = math.hypot(x0[ix["gear_x"]] - tx, x0[ix["gear_y"]] - ty)
-    x_tow = plant.trawl.x_tow
+    a = math.radians(angle_deg)
+    e = (-math.cos(a), -math.sin(a))
+    x0[ix["gear_x"]], x0[ix["gear_y"]] = tx + distance * e[0], ty + distance * e[1]
+    J = np.array(jac(x0, np.zeros(pred.nu), pred.parameters(env[0])))
+    return J[:, pred.ip["pull"]], J, {"e": e, "distance": distance, "x0": x0, "env": env}
+
+
+def test_the_taut_prediction_sees_the_gear_drag_only_as_a_combination_of_the_three_biases(setup):
+    """Why a taut-warp prediction needs no gear-drag state: the pull enters it only as the taut warp's tension
+    T = pull (v_a / V_ref)^2 along the warp at the towing point, so d(x')/d(pull) is nonzero in u', v', r' only, where
+    the biases act one each: d u'/d pull = -e_x (v_a / V_ref)^2 / (m + m_x), d v'/d pull = -e_y (v_a / V_ref)^2 /
+    (m + m_y), d r'/d pull = x_tow d v'/d pull (m + m_y) / (I_z + J_z) (the trawler's mass matrix is diagonal: x_g = 0),
+    e the unit vector from the towing point to the gear in body axes. With the gear dead astern of a ship at 3 kn
+    through the water (v_a = V_ref) that is -1 / (m + m_x) in surge alone; with the warp 20 deg to port of dead
+    astern, v_a = V_ref cos 20 deg and e = (-cos 20, -sin 20). Being the combination c(x) of the bias columns at every
+    state, the pull is not observable apart from them while c is constant (a steady tow)."""
+    from mpc.config import PredictionSpec
+    from mpc.prediction import Prediction
+
+    plant, mass = setup[0], setup[0].mass
+    pred = Prediction(plant, PredictionSpec(trawl_model="taut"))
+    ix, x_tow = pred.ix, plant.trawl.x_tow
     for angle_deg in (0.0, 20.0):
-        a = math.radians(angle_deg)  # psi = 0: body axes are north, east; the gear to port of dead astern
-        x0[ix["gear_x"]], x0[ix["gear_y"]] = tx - distance * math.cos(a), ty - distance * math.sin(a)
-        J = np.array(jac(x0, np.zeros(pred.nu), pred.parameters(env[0])))
-        d_pull = J[:, pred.ip["pull"]]
+        d_pull, J, _ = _pull_sensitivity(pred, plant, angle_deg)
         for name in ("bias_u", "bias_v", "bias_r"):  # each bias acts on its own acceleration, with unit weight
             column = np.zeros(pred.nx)
             column[ix[{"bias_u": "u", "bias_v": "v", "bias_r": "r"}[name]]] = 1.0
             assert np.array_equal(J[:, pred.ip[name]], column)
+        a = math.radians(angle_deg)
         speed2 = math.cos(a) ** 2 * (1.5433 / plant.trawl.reference_speed) ** 2
         expected = np.zeros(pred.nx)
         expected[ix["u"]] = -math.cos(a) * speed2 / (mass.mass + mass.m_x)
@@ -265,30 +278,54 @@ def test_the_prediction_sees_the_gear_drag_only_as_a_combination_of_the_three_bi
         assert np.allclose(d_pull, expected, rtol=1e-6, atol=1e-15), angle_deg
 
 
+def test_the_shipped_prediction_sees_the_gear_drag_only_in_the_gears_speed(setup):
+    """The shipped prediction's quasi-static gear (ship.trawl): the warp's tension is T(d - L) of the towing point-gear
+    distance, whatever the pull, and the gear moves through the water towards the towing point at
+    |w| = V_ref sqrt(T / pull). So at a state the pull moves no acceleration of the ship (d u'/d pull = d v'/d pull =
+    d r'/d pull = 0) and only the gear's rates: d(gear')/d(pull) = -d|w|/d(pull) e = |w| / (2 pull) e, e the unit
+    vector from the towing point to the gear (dead astern and 20 deg to port of it). A heavier gear shows as a longer
+    warp, 0.6 m for the generalisation suite's 48 t against 40 t (2.7 to 3.3 m of stretch, mpc/observer.py), below the
+    5 m the trawl positioning is assumed good to: the observer has no drag state, and the biases carry a heavier gear
+    (test_a_heavier_gear_is_learnt_as_a_surge_bias_within_a_minute)."""
+    plant, _, build, config = setup
+    pred = build.pred
+    assert config.prediction.trawl_model == "quasi_static_gear"
+    ix, trawl, pull = pred.ix, pred.model.trawl, plant.default_pull
+    for angle_deg in (0.0, 20.0):
+        d_pull, _, at = _pull_sensitivity(pred, plant, angle_deg)
+        speed = trawl.reference_speed * math.sqrt(float(trawl.tension(np, at["distance"] - trawl.warp_length)) / pull)
+        expected = np.zeros(pred.nx)
+        expected[ix["gear_x"]], expected[ix["gear_y"]] = (speed / (2.0 * pull) * c for c in at["e"])
+        assert np.allclose(d_pull, expected, rtol=1e-6, atol=1e-15), angle_deg
+    stretch = {t: float(trawl.stretch(t * 9.80665e3)) for t in (40.0, 48.0)}
+    assert stretch[40.0] == pytest.approx(2.71, abs=0.01) and stretch[48.0] - stretch[40.0] == pytest.approx(0.6, abs=0.05)
+
+
 def test_a_heavier_gear_is_learnt_as_a_surge_bias_within_a_minute(setup):
     """The generalisation suite's heavy gear (configs/vessels/trawler_heavy_gear.yaml: 48 t at 3 kn, 10 t more mass) as
     the plant, the observer on the default trawler knowing 40 t (as the MPC in that suite), calm air and sea and a
     0.5 m/s current from the starboard beam, the gear measured by the trawl positioning. The extra drag, computed here
     from the plant's own force breakdown at its true states (the warp's surge force on the ship X_trawl, of which the
-    prediction's taut warp at the same speed carries the fraction 40 / 48 in a steady tow, where tension = drag), is
-    (1 - 40 / 48) X_trawl / (m + m_x), about 78 kN or 0.011 m/s^2 at 3 kn. bias_u is within 15 % of it from 30 s on
-    and within 1e-3 m/s^2 from 60 s on (7 kN: what the taut warp and the smoothing leave in bias_u with the 40 t
-    gear, test_the_observer_converges_to_a_constant_current); the gear is dead astern in the straight tow, so bias_v
-    stays below 1e-3 m/s^2 (12 kN) and the current within 0.01 m/s."""
+    prediction's 40 t gear at the same speed carries the fraction 40 / 48 in a steady tow, where tension = drag), is
+    (1 - 40 / 48) X_trawl / (m + m_x), about 78 kN or 0.011 m/s^2 at 3 kn. bias_u is within 15 % of it from 60 s on
+    and within 1e-3 m/s^2 from 90 s on (7 kN: what the prediction and the smoothing leave in bias_u with the 40 t
+    gear, test_the_observer_converges_to_a_constant_current; 30 and 60 s with the taut prediction, whose tension
+    followed the measured speed: the elastic warp's settles with the estimated warp length, case 7); the gear is
+    dead astern in the straight tow, so bias_v stays below 1e-3 m/s^2 (12 kN) and the current within 0.01 m/s."""
     heavy = load_model("trawler_heavy_gear")
     plant = setup[0]
     assert heavy.default_pull == pytest.approx(1.2 * plant.default_pull, rel=1e-9)
     env = _environment(heavy, 0.5, 90.0, 90.0, waves=False)
     env[0, ENV_IDX["wind_speed"]] = 0.0
-    seconds = 90
+    seconds = 120
     _, history, states = _run(setup, env, seconds, plant=heavy)
     f = heavy.forces(numpy_ops, {n: states[:, i] for i, n in enumerate(STATE)},
                      {n: np.full(seconds, env[0, i]) for i, n in enumerate(ENVIRONMENT)})
     expected = (1.0 - plant.default_pull / heavy.default_pull) * np.asarray(f["trawl"][0]) / (plant.mass.mass + plant.mass.m_x)
     assert np.all(expected[30:] < -8e-3)  # about 0.011 m/s^2 of extra drag (the ship slows a little under it)
     bias_u = np.array([h["bias_u"] for h in history])
-    assert np.abs(bias_u[30:] / expected[30:] - 1.0).max() < 0.15
-    assert np.abs(bias_u[60:] - expected[60:]).max() < 1e-3
+    assert np.abs(bias_u[60:] / expected[60:] - 1.0).max() < 0.15
+    assert np.abs(bias_u[90:] - expected[90:]).max() < 1e-3
     assert np.abs(np.array([h["bias_v"] for h in history])[30:]).max() < 1e-3
     for name in ("current_north", "current_east"):
         assert np.abs(np.array([h[name] for h in history])[30:] - env[0, ENV_IDX[name]]).max() < 0.01
@@ -589,8 +626,10 @@ def test_the_compiled_observer_recovers_a_beam_current_and_force_biases_as_its_t
     the position and heading sigmas, which the cross current barely sees: tested above) moves one of these sigmas by
     more than that. The errors stay within 3 sigma; the surge bias error follows the reference's linear error
     recursion within 25 % (+ 3e-5 m/s^2); by 120 s, where the reference predicts a cross-current error below 1.6 % of
-    the current (0.008 m/s) and a surge-bias error below 2 % of the bias, the estimate is within 4 % (0.02 m/s) and 5 %
+    the current (0.008 m/s) and a surge-bias error below 4 % of the bias, the estimate is within 4 % (0.02 m/s) and 5 %
     (the EKF's cross current lags the linear prediction: its first update sees the 0.2 m/s prior error nonlinearly).
+    The surge bias's 4 % is the quasi-static gear's elastic warp (the surge load depends on the estimated warp
+    length, 131 kN/m); the taut prediction, whose tension followed the measured speed, had below 2 %.
     The sway bias is the surge bias's structure (a random walk behind a measured velocity, the same noise values): its
     sigma within 1 %, its error the reference's within 25 % (+ 1e-4 m/s^2, 1.2 kN: the sway balance also sees the
     cross current's 0.2 m/s prior error, which the EKF's first update linearises at the wrong current) and, with the
@@ -657,7 +696,7 @@ def test_the_compiled_observer_recovers_a_beam_current_and_force_biases_as_its_t
     bu = DISTURBANCES.index("bias_u")
     assert np.all(np.abs(err_obs[10:, bu] - err_ref[10:, bu]) <= 0.25 * np.abs(err_ref[10:, bu]) + 3e-5)
     ce = DISTURBANCES.index("current_east")
-    assert abs(err_ref[-1, ce]) < 0.008 and abs(err_ref[-1, bu]) < 0.02 * 3e-3  # the reference's prediction
+    assert abs(err_ref[-1, ce]) < 0.008 and abs(err_ref[-1, bu]) < 0.04 * 3e-3  # the reference's prediction
     assert abs(err_obs[-1, ce]) < 0.02 and abs(err_obs[-1, bu]) < 0.05 * 3e-3
     bv = DISTURBANCES.index("bias_v")
     assert np.all(np.abs(err_obs[10:, bv] - err_ref[10:, bv]) <= 0.25 * np.abs(err_ref[10:, bv]) + 1e-4)

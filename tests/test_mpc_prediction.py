@@ -288,3 +288,38 @@ def test_commands_of_a_force_and_the_force_of_commands_agree():
     assert lifted[2, pred.iu["force_y"]] == pytest.approx(LIFT_N * math.sin(-2.0))
     assert lifted[1, pred.iu["force_x"]] == 50e3 and lifted[1, pred.iu["force_y"]] == 0.0
     assert U[0, pred.iu["force_x"]] == 0.0  # a copy
+
+
+def test_the_governors_demand_keeps_a_way_out_of_the_torque_limiter():
+    """Prediction.engine_demand_ratio: D / Q_rated, D = k_p (n_ref - n) + governor, k_p = 2 pi I / tau_gov =
+    2 pi 30,000 kg m^2 / 1.0 s = 188,496 N m per rev/s (configs/vessels/trawler.yaml; ship.plant). In steady running
+    it is the engine's load L. With the set point 12 rpm above a shaft the engine cannot drive faster (the governor
+    wound up past the torque limiter), one 5 s interval later the engine's load L no longer depends on the set point
+    (the limiter clips the demand: the plan cannot see that a lower set point lowers the load), while the demand
+    still falls with it, by k_p / Q_rated per rev/s of set point."""
+    plant = load_model("trawler")
+    pred = Prediction(plant, PredictionSpec(trawl_model="quasi_static_gear"))
+    engine = plant.engine
+    kp = 2.0 * math.pi * 30000.0 / 1.0
+    assert engine.kp == pytest.approx(kp, rel=1e-12)
+    state = plant.initial_state(1.5433, 88 / 60)
+    x0 = pred.from_plant(state[0])
+    x, u, p = pred.symbols()
+    load = pred.signal_expressions(x, p)["engine_load_ratio"]
+    demand = ca.Function("demand", [x, p], [pred.engine_demand_ratio(x, load), load])
+    env = pred.parameters(plant.environment(1)[0])
+    d, steady = (float(v) for v in demand(x0, env))
+    assert d == pytest.approx(steady, rel=1e-6)  # the initial state is in balance: the demand is the load
+    x0[pred.ix["n_ref"]] += 12.0 / 60.0
+    x0[pred.ix["governor"]] = 1.2 * engine.rated_torque  # wound up past the limiter (Q_max 1.05 Q_rated)
+    d, _ = (float(v) for v in demand(x0, env))
+    assert d == pytest.approx((kp * 0.2 + 1.2 * engine.rated_torque) / engine.rated_torque, rel=1e-9)
+    step = pred.interval_function(5.0, 8)
+    x_next = step(x, u, p)
+    out = ca.Function("after", [x, u, p], [ca.jacobian(ca.vertcat(*demand(x_next, p)), x)])
+    J = np.asarray(out(x0, pred.holding_inputs(x0), env))
+    i = pred.ix["n_ref"]
+    assert abs(J[1, i]) < 1e-3 * kp / engine.rated_torque  # L: no gradient in the set point through the limiter
+    # D: k_p / Q_rated (the set point held; within 10 %: the governor's conditional integration over the interval
+    # sees the set point through the smoothed limiter, measured 5 %)
+    assert J[0, i] == pytest.approx(kp / engine.rated_torque, rel=0.1)

@@ -42,7 +42,8 @@ HEAD_BF9 = {"scenario": "bf9", "wind_from_deg": 0.0, "wave_from_deg": 0.0, "curr
 SQP_COLD_START = FAST_MPC  # a faster MPC where the test is not about its plan (tests/presets.py)
 # the record's meaning at a converged plan: the 60 s horizon with the IPOPT cold start (on the 300 s one the cold
 # start's 60 SQP iterations do not converge, and IPOPT takes minutes)
-CONVERGED_START = {"horizon_s": 60.0, "intervals": 12, "first_interval_s": None, "solver": {"cold_start": "ipopt"}}
+CONVERGED_START = {"horizon_s": 60.0, "intervals": 12, "first_interval_s": None,
+                   "solver": {"cold_start": "ipopt", "ipopt_max_iter": 500}}  # 351 iterations here (L-BFGS)
 
 
 def _run(ctl, env, weather: dict, steps: int, seed: int = 0, between=None) -> dict:

@@ -13,7 +13,7 @@ prediction:
   sharpness: 1.0e-3      # abs/fmin/fmax rounded over 1e-3 (units of the argument)
   blend: 1.0e-2          # where blended by a sigmoid over 1e-2
   rk4_step_s: 0.625      # 8 RK4 steps per 5 s interval (the shaft's -3.4 1/s pole needs h < 0.8 s)
-  trawl_model: taut      # the smooth taut-warp prediction of the trawl (ship/trawl.py)
+  trawl_model: quasi_static_gear  # the towed gear without its inertia: the warp slackens as the plant's (ship/trawl.py)
 weights:
   # 5 per (10 m)^2 s: with 1.0 the torque-limited MPC, set 100-140 m off the line by BF 9 from the beam at the
   # start, kept its speed instead of coming back (success 0.75, 41.5 m RMS in BF 9); with 5.0 it comes back

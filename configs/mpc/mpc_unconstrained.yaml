@@ -5,7 +5,7 @@ description: NMPC as mpc.yaml without the engine-load constraint
 horizon_s: 300.0
 intervals: 16
 first_interval_s: 5.0
-prediction: {sharpness: 1.0e-3, blend: 1.0e-2, rk4_step_s: 0.625, trawl_model: taut}
+prediction: {sharpness: 1.0e-3, blend: 1.0e-2, rk4_step_s: 0.625, trawl_model: quasi_static_gear}
 weights: {cross_track: 5.0, speed: 1.0, yaw_rate: 0.1, rudder: 0.05, thrust: 0.05, rpm: 0.02, rudder_rate: 0.05,
           rpm_rate: 0.05, azimuth_rate: 0.05, thrust_rate: 0.05, heading: 0.01, thruster_side: 0.01, terminal: 10.0}
 gear: {steering: line, heading_reference: trim, heading_weight: 0.01, crab_refresh_s: 30.0, gain: 1.0}
