@@ -1,13 +1,14 @@
 """How far the MPC's prediction drifts from the plant, on the straight haul and round a turn (issue 18 item 4).
 
     python -m agents.prediction_study [--json] [--suites day/haul,day/turn_starboard] [--controller autopilot]
-                                      [--episode 0] [--horizons 1,60] [--every 20]
+                                      [--episode 0] [--horizons 1,60] [--every 20] [--trawl-models taut,quasi_static_gear]
 
 A controller (default the autopilot; ``mpc`` sails the MPC's own manoeuvres) sails one episode of each suite (the
 benchmark's suites: the same seeds and weather) while the plant's state, its commands and its environment row are
 logged every control interval. From a start every
 ``every`` s after the suite's settling time, the MPC's prediction (mpc.prediction with the shipped config's
-``prediction`` section: the smooth taut-warp model) is rolled out from the plant's state under the logged commands
+``prediction`` section; ``--trawl-models`` predicts the same logged episodes with each trawl model named) is
+rolled out from the plant's state under the logged commands
 (Prediction.inputs_for_commands, as the MPC's observer feeds its own commands back), one control interval at a
 time, and compared with the plant ``horizon`` s later. No observer and no biases: what is left is the model's own
 error. The rows split the starts by what the ship did over the window: ``turning`` when the heading changed by more
@@ -15,7 +16,7 @@ than ``turn_deg`` (default 10 deg), else ``straight``; ``diverged`` counts the w
 finite numbers (they are left out of the figures). Errors: the gear's position (m, the towed gear's x, y), the
 ship's position (m), heading (deg), surge and sway (m/s) and rpm; medians and maxima over the starts. Only the
 plant's knowledge is used (the same model the plant runs, the environment row it sees), so the figures are the
-prediction's configuration error: smoothing, the taut warp, the RK4 step, the held environment over the window.
+prediction's configuration error: smoothing, the trawl model, the RK4 step, the held environment over the window.
 """
 from __future__ import annotations
 

@@ -70,3 +70,23 @@ def test_the_command_line_refuses_horizons_that_are_not_whole_seconds(capsys):
     with pytest.raises(SystemExit) as exc:
         main(["--horizons", "0"])
     assert exc.value.code == 2
+
+
+def test_each_trawl_model_predicts_the_same_logged_episode(smoke_log, monkeypatch):
+    """``trawl_models``: one set of rows per model over the same log (the starts are the same), each row naming its
+    model; None is the config's (the shipped quasi-static gear)."""
+    import agents.prediction_study as ps
+
+    monkeypatch.setattr(ps, "log_episode", lambda name, episode, controller: smoke_log)
+    rows = study(["smoke"], [5], every_s=20.0, trawl_models=(None, "taut"))
+    models = [r["trawl_model"] for r in rows]
+    assert set(models) == {"quasi_static_gear", "taut"}
+    starts = {m: sum(r["starts"] for r in rows if r["trawl_model"] == m) for m in set(models)}
+    assert starts["taut"] == starts["quasi_static_gear"] > 0
+
+
+def test_the_command_line_names_an_unknown_trawl_model(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["--trawl-models", "taut,elastic"])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and "--trawl-models" in err and "'elastic'" in err and "quasi_static_gear" in err
