@@ -145,14 +145,13 @@ class MPCController(Controller):
 
     def _gear_legs(self, i: int, leg: tuple[float, float, float]) -> np.ndarray:
         """The leg (index) ship i's gear is on at each of the plan's nodes, (K + 1,): the gear's active leg now, and
-        (MPC config ``gear.corridor_leg: node``) at each later node the leg the env would give the gear where the last
-        plan put it then (envs.track.advance: past a waypoint's perpendicular, the next leg). The corridor bounds each node's gear against that leg: against
-        the present leg throughout, a plan that takes the gear round a corner pays the next leg's positions as
-        corridor exits and holds the ship back from the turn."""
-        now = self.guide.last_state.gear_leg[i]
-        legs = np.full(self.build.grid.intervals + 1, now)
+        (MPC config ``gear.corridor_leg: node``) at each later node the leg the env would give the gear where the
+        last plan put it then (envs.track.advance: past a waypoint's perpendicular, the next leg). The corridor
+        bounds each node's gear against that leg: against the present leg throughout, a plan that takes the gear
+        round a corner pays the next leg's positions as corridor exits and holds the ship back from the turn."""
+        legs = np.full(self.build.grid.intervals + 1, self.guide.last_state.gear_leg[i])
         plan = self.ships[i].planned_positions() if self.config.gear.corridor_leg == "node" else None
-        if plan is not None and "gear_x" in plan and np.isfinite(plan["gear_x"]).all() and np.isfinite(plan["gear_y"]).all():
+        if plan is not None and "gear_x" in plan and np.isfinite([plan["gear_x"], plan["gear_y"]]).all():
             north, east = to_earth(plan["gear_x"], plan["gear_y"], leg)
             legs = self.context.track.advance(legs, north, east)
         return legs

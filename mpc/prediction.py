@@ -202,8 +202,7 @@ class Prediction:
         engine = self.model.engine
         if engine is None or engine.mode != "constant_rpm" or "governor" not in self.ix:
             return load
-        n, n_ref, gov = x[self.ix["n"]], x[self.ix["n_ref"]], x[self.ix["governor"]]
-        return (engine.kp * (n_ref - n) + gov) / engine.rated_torque
+        return engine.demand(x[self.ix["n"]], x[self.ix["n_ref"]], x[self.ix["governor"]]) / engine.rated_torque
 
     def task_expressions(self, x, p) -> dict:
         """What the trawl task scores, at state x (SX, the track frame of the active leg), from the model's own force

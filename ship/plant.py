@@ -41,12 +41,16 @@ class Engine:
             q = q + (q1 - q0) / (n1 - n0) * clip(xp, n - n0, 0.0, n1 - n0)
         return q
 
+    def demand(self, n, n_ref, gov):
+        """The constant_rpm governor's torque demand (N m) before the torque limiter: k_p (n_ref - n) + gov."""
+        return self.kp * (n_ref - n) + gov
+
     def torque(self, xp, n, n_ref, gov):
         """Engine torque (N m) and the governor state's rate."""
         q_max = self.torque_limit(xp, n)
         if self.mode == "constant_rpm":
             err = n_ref - n
-            demand = self.kp * err + gov
+            demand = self.demand(n, n_ref, gov)
             q = clip(xp, demand, 0.0, q_max)
             # conditional integration: stop integrating while saturated in the direction of the error
             winding = xp.where(demand > q_max, xp.fmin(err, 0.0), xp.where(demand < 0.0, xp.fmax(err, 0.0), err))

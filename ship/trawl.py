@@ -73,7 +73,6 @@ from .registry import Registry
 TRAWLS: Registry = Registry("trawl")
 GEAR_POSITION = ("gear_x", "gear_y")
 GEAR_VELOCITY = ("gear_vx", "gear_vy")
-ELASTIC_WARP_MODELS = ("towed_gear", "quasi_static_gear")  # the models on the elastic catenary warp
 SPEED_FLOOR = 1e-3  # m/s: |w| is sqrt(w.w + SPEED_FLOOR^2), so the drag's direction is smooth at rest in the water
 
 
@@ -338,11 +337,12 @@ def build_trawl(cfg, lpp: float) -> Trawl:
         raise ConfigError(f"trawl model '{cfg.model}': " + "; ".join(problems))
     common = dict(x_tow=cfg.tow_point_x_lpp * lpp, warp_length=cfg.warp_length_m,
                   reference_speed=knots_to_ms(cfg.reference_speed_kn), speed_exponent=cfg.pull_speed_exponent)
-    if cfg.model not in ELASTIC_WARP_MODELS:
-        return TRAWLS.get(cfg.model)(**common)
+    cls = TRAWLS.get(cfg.model)
+    if not issubclass(cls, ElasticWarpTrawl):
+        return cls(**common)
     weight = cfg.warp_weight_in_water_N_m
-    warp = dict(warp_stiffness=cfg.warp_axial_stiffness_MN * 1e6 / cfg.warp_length_m,
-                sag_constant=weight * weight * cfg.warp_length_m**3 / 24.0)
-    if cfg.model == "quasi_static_gear":
-        return QuasiStaticGear(**common, **warp)
-    return TowedGear(**common, **warp, gear_mass=cfg.gear_mass_t * 1e3, added_mass=cfg.gear_added_mass_t * 1e3)
+    common.update(warp_stiffness=cfg.warp_axial_stiffness_MN * 1e6 / cfg.warp_length_m,
+                  sag_constant=weight * weight * cfg.warp_length_m**3 / 24.0)
+    if issubclass(cls, TowedGear):
+        common.update(gear_mass=cfg.gear_mass_t * 1e3, added_mass=cfg.gear_added_mass_t * 1e3)
+    return cls(**common)
