@@ -73,6 +73,10 @@ class GearSpec(Frozen):
     heading_reference: Literal["trim", "current"] = "trim"
     heading_weight: NonNegative = 0.01
     crab_refresh_s: Positive = 30.0
+    # the last node's references (the terminal manifold, issue 18 item 2): ``trim``, the settled tow of ship.trim (with
+    # heading_reference trim): its rudder and rpm as the rudder's and rpm's references there, so the terminal
+    # residuals vanish on the steady balance; ``none``, the stage's (rudder amidships, mid-range rpm)
+    terminal_reference: Literal["trim", "none"] = "none"
     # the leg the corridor bounds each node's gear against: ``node``, the leg the env would give the gear where the
     # last plan put it at that node (past a waypoint's perpendicular, the next), or ``present``, the gear's present leg
     # at every node (the ablation: round a corner the plan paid the next leg's positions as corridor exits and held the
@@ -127,13 +131,19 @@ class PredictionSpec(Frozen):
     RK4 step (s; each shooting interval uses ceil(interval / rk4_step_s) equal steps), the trawl model, and the
     vessel the prediction is built from: a vessel name or path (the MPC keeps this model when the plant is a
     variant: in the generalisation suites it faces the same model mismatch as the learned policies), or ``env``:
-    the environment's own vessel model (a user's vessel, the env config's ``vessel`` key)."""
+    the environment's own vessel model (a user's vessel, the env config's ``vessel`` key).
+
+    The far horizon: the intervals that start ``quasi_steady_from_s`` (s) or more after the first node are predicted
+    with the quasi-steady shaft and pod (mpc.prediction.Prediction.interval_expression) in steps of at most
+    ``far_rk4_step_s``; None predicts every interval with the full dynamics at ``rk4_step_s``."""
 
     vessel: str = "trawler"
     sharpness: Positive = 1e-3
     blend: Positive = 1e-2
     rk4_step_s: Positive = 0.625
     trawl_model: Optional[str] = None
+    quasi_steady_from_s: Optional[NonNegative] = None
+    far_rk4_step_s: Positive = 5.0
 
 
 class ObserverSpec(Frozen):
@@ -247,9 +257,20 @@ class MpcConfig(Frozen):
         return self.interval_lengths[0]
 
     @property
+    def quasi_steady(self) -> tuple[bool, ...]:
+        """Whether each shooting interval is in the far horizon (it starts ``prediction.quasi_steady_from_s`` or more
+        after the first node): predicted with the quasi-steady shaft and pod."""
+        start = self.prediction.quasi_steady_from_s
+        starts = np.concatenate([[0.0], np.cumsum(self.interval_lengths)[:-1]])
+        return tuple(bool(start is not None and t >= start - 1e-9) for t in starts)
+
+    @property
     def rk4_steps(self) -> tuple[int, ...]:
-        """RK4 steps of each shooting interval: its length over ``prediction.rk4_step_s``, rounded up."""
-        return tuple(max(1, math.ceil(t / self.prediction.rk4_step_s - 1e-9)) for t in self.interval_lengths)
+        """RK4 steps of each shooting interval: its length over ``prediction.rk4_step_s`` (``far_rk4_step_s`` in the
+        far horizon), rounded up."""
+        spec = self.prediction
+        return tuple(max(1, math.ceil(t / (spec.far_rk4_step_s if far else spec.rk4_step_s) - 1e-9))
+                     for t, far in zip(self.interval_lengths, self.quasi_steady))
 
 
 def load_mpc_config(source: Union[str, Path, dict, MpcConfig, None] = None, **overrides: Any) -> MpcConfig:
@@ -265,5 +286,8 @@ def load_mpc_config(source: Union[str, Path, dict, MpcConfig, None] = None, **ov
     if config.prediction.rk4_step_s > config.interval_s + 1e-12:
         raise ConfigError(f"{label}: key 'prediction.rk4_step_s': {config.prediction.rk4_step_s:g} s is longer than a shooting "
                           f"interval (the first is {config.interval_s:g} s)")
+    if config.prediction.far_rk4_step_s < config.prediction.rk4_step_s:
+        raise ConfigError(f"{label}: key 'prediction.far_rk4_step_s': {config.prediction.far_rk4_step_s:g} s is shorter than "
+                          f"prediction.rk4_step_s {config.prediction.rk4_step_s:g} s (the far horizon's steps are the coarse ones)")
     return config
 

@@ -146,7 +146,8 @@ class ShipMpc:
         self.force_failure = False  # tests: make the next solves fail
         self._shifted = False
         self._fallbacks_in_a_row = 0
-        self._crab: Optional[float] = None  # rad: the settled tow's heading in the estimated weather (gear.heading_reference)
+        # the settled tow in the estimated weather (heading rad, rudder rad, rpm rev/s; gear.heading_reference)
+        self._trim: Optional[tuple[float, float, float]] = None
         self._crab_age = 0.0  # s since it was computed
         self._note = SampleNote()
         self.record: Optional[MpcRecord] = MpcRecord(self._record_layout()) if record else None
@@ -187,7 +188,8 @@ class ShipMpc:
         lead_mode = has_gear and self.config.gear.steering == "lead"
         line_mode = has_gear and not lead_mode
         if line_mode and self.config.gear.heading_reference == "trim":
-            heading = self._settled_crab(env, heading)
+            trim = self._settled_tow(env)
+            heading = heading if trim is None else trim[0]
         if self.pred.has_thruster:
             load = self.build.observer_functions.lateral_load(self._holding_the_line(x, env), p)
             if self.side * load > SIDE_HYSTERESIS_N:  # the load pushes the way the thrust points: flip
@@ -208,13 +210,13 @@ class ShipMpc:
                 "heading_limit": max(math.radians(c.heading_max_deg), abs(heading) + math.radians(c.heading_margin_deg)),
                 "power_limit": self._power_limit()}
 
-    def _settled_crab(self, env: np.ndarray, fallback: float) -> float:
-        """The heading (rad from the leg's course) of the settled tow in the estimated weather (ship.trim on the
-        prediction's vessel: mean wind, the waves it implies, the current estimate; rpm within the task's range,
-        torque within the margin), refreshed every ``gear.crab_refresh_s``; ``fallback`` (the current's crab) while
-        no balance is found."""
+    def _settled_tow(self, env: np.ndarray) -> Optional[tuple[float, float, float]]:
+        """The settled tow in the estimated weather (ship.trim on the prediction's vessel: mean wind, the waves it
+        implies, the current estimate; rpm within the task's range, torque within the margin): its heading (rad from
+        the leg's course), rudder (rad) and propeller rate (rev/s), refreshed every ``gear.crab_refresh_s``; None
+        while no balance is found."""
         self._crab_age += self.limits.dt
-        if self._crab is None or self._crab_age >= self.config.gear.crab_refresh_s:
+        if self._trim is None or self._crab_age >= self.config.gear.crab_refresh_s:
             from ship.trim import settle
 
             self._crab_age = 0.0
@@ -224,8 +226,17 @@ class ShipMpc:
                               torque_limit=1.0 - self.config.constraints.torque_margin)
             except ValueError:  # an estimated current across the course as fast as the ship: no steady tow exists
                 trim = None
-            self._crab = float(trim.state[0, IDX["psi"]]) if trim is not None and bool(trim.settled[0]) else None
-        return fallback if self._crab is None else self._crab
+            self._trim = (tuple(float(trim.state[0, IDX[n]]) for n in ("psi", "delta", "n"))
+                          if trim is not None and bool(trim.settled[0]) else None)
+        return self._trim
+
+    def terminal_references(self) -> dict:
+        """The last node's references (``gear.terminal_reference``): with ``trim``, the settled tow's rudder and rpm
+        (``rudder_ref``, rad, ``rpm_ref``, rev/s), so that on the steady balance of ship.trim the terminal residuals
+        vanish (its heading is already every node's heading reference); empty without a settled tow or with ``none``."""
+        if self.config.gear.terminal_reference != "trim" or self._trim is None:
+            return {}
+        return {"rudder_ref": self._trim[1], "rpm_ref": self._trim[2]}
 
     # ------------------------------------------------------------------ samples
     def reset(self) -> None:
@@ -244,7 +255,7 @@ class ShipMpc:
         self.side = 1.0
         self._shifted = False
         self._fallbacks_in_a_row = 0
-        self._crab, self._crab_age = None, 0.0
+        self._trim, self._crab_age = None, 0.0
         self._note = SampleNote()
         if self.record is not None:
             self.record.clear()
@@ -298,6 +309,8 @@ class ShipMpc:
         x = obs.prediction_state()
         refs = self.references(x, env, p, line_m)
         c = node_cost_parameters(self.config, self.build.grid.lengths, refs)  # a row per node
+        for name, value in self.terminal_references().items():  # the terminal manifold: the settled tow's
+            c[-1, COST_PARAMETERS.index(name)] = value
         if path is not None:  # the path's point and course at each node
             c[:, [COST_PARAMETERS.index(n) for n in PATH_PARAMETERS]] = path
         if gear_leg is not None:  # the gear's leg, for the plan or at each node

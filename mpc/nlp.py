@@ -39,7 +39,7 @@ class IpoptProblem:
         P, C = ca.MX.sym("p", pred.np), ca.MX.sym("c", planner.sh.n_cost, N + 1)  # a column per node
         X = Xs * ca.repmat(ca.DM(xs), 1, N + 1)
         U = Us * ca.repmat(ca.DM(us), 1, N)
-        Fm = ca.horzcat(*[F[kind](X[:, k], U[:, k], P) for k, kind in enumerate(zip(grid.lengths, grid.steps))])
+        Fm = ca.horzcat(*[F[kind](X[:, k], U[:, k], P) for k, kind in enumerate(grid.interval_kinds())])
         r = stage_r.map(N)(X[:, :N], U, P, C[:, :N])
         rN = term_r(X[:, N], P, C[:, N]) * planner.terminal_factor
         g = cons.map(N)(X[:, 1:], P, C[:, 1:]) - ca.mtimes(ca.DM(E), Ss)

@@ -369,7 +369,7 @@ def node_cost_parameters(config: MpcConfig, lengths: tuple[float, ...], refs: di
 
 def cost_parameters(config: MpcConfig, interval_s: float, refs: dict) -> np.ndarray:
     """The cost-side parameter vector (COST_PARAMETERS) of a config, the grid's interval (s) and the references
-    ``refs``: speed_ref (m/s), heading_ref (rad), azimuth_ref (rad), rpm_ref (rev/s), scale_rpm (rev/s),
+    ``refs``: speed_ref (m/s), heading_ref (rad), azimuth_ref (rad), rpm_ref (rev/s), rudder_ref (rad, default 0), scale_rpm (rev/s),
     corridor_limit (m), torque_limit (Q/Q_rated), power_limit (P/P_rated); the path and the gear's leg default to the
     frame's x axis (mpc.shooting PATH_PARAMETERS, GEAR_LEG_PARAMETERS)."""
     w, s, con = config.weights, config.scales, config.constraints
@@ -379,6 +379,7 @@ def cost_parameters(config: MpcConfig, interval_s: float, refs: dict) -> np.ndar
     values.update(scale_cross_track=s.cross_track_m, scale_speed=s.speed_ms, scale_yaw_rate=math.radians(s.yaw_rate_deg_s),
                   scale_heading=math.radians(s.heading_deg), heading_limit=math.radians(con.heading_max_deg))
     values.update({n: 0.0 for n in PATH_PARAMETERS + GEAR_LEG_PARAMETERS})  # the frame's x axis (mpc.shooting)
+    values["rudder_ref"] = 0.0  # amidships (the terminal manifold's last node: the settled tow's, mpc.controller)
     values.update(refs)
     missing = [n for n in COST_PARAMETERS if n not in values]
     if missing:

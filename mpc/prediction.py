@@ -132,10 +132,11 @@ class Prediction:
                 cols.append(zero)
         return ca.vertcat(*cols)
 
-    def thruster_motion(self, x, u) -> tuple:
+    def thruster_motion(self, x, u, tau_s: float = AZIMUTH_TAU_S) -> tuple:
         """(azimuth rate rad/s, thrust target N) the commanded force of inputs u makes at state x (SX; module
         docstring): the azimuth's slew towards the force's direction, held below the deadband, and the size of the
-        force within the command limit, which the thrust lags."""
+        force within the command limit, which the thrust lags. ``tau_s``: the slew's linear region (s) that rounds
+        the plant's ramp into the command (the far horizon's is longer, ``far_azimuth_tau_s``)."""
         th = self.model.thruster
         fx, fy = u[self.iu["force_x"]], u[self.iu["force_y"]]
         square = fx * fx + fy * fy
@@ -144,18 +145,25 @@ class Prediction:
         cross, dot = ca.cos(a) * fy - ca.sin(a) * fx, ca.cos(a) * fx + ca.sin(a) * fy
         err = ca.atan2(cross, dot + FORCE_ROUNDING_N)  # finite derivatives at F = 0, where the hold is 0
         hold = (HOLD_FRACTION * th.max_thrust) ** 8
-        rate = th.slew_rate * ca.tanh(err / (th.slew_rate * AZIMUTH_TAU_S)) * size**8 / (size**8 + hold)
+        rate = th.slew_rate * ca.tanh(err / (th.slew_rate * tau_s)) * size**8 / (size**8 + hold)
         return rate, self.xp.fmin(size, th.command_limit)
 
-    def continuous(self, x, u, p):
-        """dx/dt (SX, order of state_names) at state x, inputs u, parameters p."""
+    def continuous(self, x, u, p, quasi_steady: bool = False):
+        """dx/dt (SX, order of state_names) at state x, inputs u, parameters p. ``quasi_steady``: the far horizon's
+        dynamics (``settle``; the module docstring): the shaft at its set point, n' = n_ref' and the governor held,
+        and the pod's slew rounded over ``far_azimuth_tau_s``."""
         xdot_full = self.bundle.dynamics(self.full_state(x), p[: len(ENVIRONMENT)])
         if self.has_thruster:
-            azimuth_rate, thrust_target = self.thruster_motion(x, u)
+            tau = self.far_azimuth_tau_s if quasi_steady else AZIMUTH_TAU_S
+            azimuth_rate, thrust_target = self.thruster_motion(x, u, tau)
         out = []
         for name in self.state_names:
             if name in _RATE_OF:
                 out.append(u[self.iu[_RATE_OF[name]]])
+            elif quasi_steady and name == "n":
+                out.append(u[self.iu["n_ref_rate"]])
+            elif quasi_steady and name == "governor":
+                out.append(0.0 * x[0])
             elif name == "azimuth":
                 out.append(azimuth_rate)
             elif name == "thrust":
@@ -166,24 +174,64 @@ class Prediction:
                 out.append(d + p[self.ip[bias]] if bias else d)
         return ca.vertcat(*out)
 
-    def rk4_step(self, x, u, p, h):
-        """One RK4 step of length h (s) with the inputs held."""
-        k1 = self.continuous(x, u, p)
-        k2 = self.continuous(x + 0.5 * h * k1, u, p)
-        k3 = self.continuous(x + 0.5 * h * k2, u, p)
-        k4 = self.continuous(x + h * k3, u, p)
+    def rk4_step(self, x, u, p, h, quasi_steady: bool = False):
+        """One RK4 step of length h (s) with the inputs held (``quasi_steady``: of the far horizon's dynamics)."""
+        k1 = self.continuous(x, u, p, quasi_steady)
+        k2 = self.continuous(x + 0.5 * h * k1, u, p, quasi_steady)
+        k3 = self.continuous(x + 0.5 * h * k2, u, p, quasi_steady)
+        k4 = self.continuous(x + h * k3, u, p, quasi_steady)
         return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+    @property
+    def far_azimuth_tau_s(self) -> float:
+        """The far horizon's slew rounding (s): the far RK4 step, at least the near one's AZIMUTH_TAU_S (the slew's
+        linear region is a mode of rate 1 / tau: RK4 with step h keeps it stable and damped for h / tau <= 1)."""
+        return max(AZIMUTH_TAU_S, self.spec.far_rk4_step_s)
+
+    def settle_shaft(self, x):
+        """State x (SX) with the shaft at its set point, n = n_ref: where a far interval starts (``settle``)."""
+        if "n" not in self.ix:
+            return x
+        return ca.vertcat(*[x[self.ix["n_ref"]] if name == "n" else x[i] for i, name in enumerate(self.state_names)])
+
+    def settle_governor(self, x, p):
+        """State x (SX) with the governor's integral at the steady torque, gov = L Q_rated (the engine load of the
+        force code at x: the propeller's and the PTO's torque), so that the governor's demand is the load, as in
+        steady running: where a far interval ends (``settle``)."""
+        if "governor" not in self.ix:
+            return x
+        load = self.signal_expressions(x, p)["engine_load_ratio"] * self.model.engine.rated_torque
+        gov = self.model.engine.initial_governor(x[self.ix["n"]], load)
+        return ca.vertcat(*[gov if name == "governor" else x[i] for i, name in enumerate(self.state_names)])
+
+    def check_quasi_steady(self) -> None:
+        """Raise ValueError unless the far horizon's quasi-steady shaft holds for this model's engine: a
+        ``constant_rpm`` governor (its integral holds n = n_ref in steady running) or an ideal shaft."""
+        engine = self.model.engine
+        if engine is not None and not self.ideal_shaft and engine.mode != "constant_rpm":
+            raise ValueError(f"prediction.quasi_steady_from_s: the quasi-steady shaft needs a constant_rpm governor or an "
+                             f"ideal shaft; vessel {self.model.cfg.name!r} has a {engine.mode} engine (set it to null)")
+
+    def interval_expression(self, x, u, p, duration: float, steps: int, quasi_steady: bool = False):
+        """The state (SX) ``duration`` s after x in ``steps`` RK4 steps with the inputs held. ``quasi_steady``: a far
+        interval, settled at both ends (the shaft at its set point where it starts, the governor at the load where it
+        ends) around the far dynamics: the singular-perturbation limit of the shaft's fast pole (about -3.3 1/s),
+        which a far step could not resolve, with its slow pole (about -0.15 1/s) decayed before the far horizon."""
+        h = duration / steps
+        xn = self.settle_shaft(x) if quasi_steady else x
+        for _ in range(steps):
+            xn = self.rk4_step(xn, u, p, h, quasi_steady)
+        return self.settle_governor(xn, p) if quasi_steady else xn
 
     def symbols(self) -> tuple[ca.SX, ca.SX, ca.SX]:
         return ca.SX.sym("x", self.nx), ca.SX.sym("u", self.nu), ca.SX.sym("p", self.np)
 
-    def interval_function(self, duration: float, steps: int, name: str = "mpc_interval") -> ca.Function:
-        """SX function name(x, u, p) -> x_next over ``duration`` s in ``steps`` RK4 steps (inputs held)."""
+    def interval_function(self, duration: float, steps: int, quasi_steady: bool = False,
+                          name: str = "mpc_interval") -> ca.Function:
+        """SX function name(x, u, p) -> x_next over ``duration`` s in ``steps`` RK4 steps (inputs held;
+        ``interval_expression``)."""
         x, u, p = self.symbols()
-        h = duration / steps
-        xn = x
-        for _ in range(steps):
-            xn = self.rk4_step(xn, u, p, h)
+        xn = self.interval_expression(x, u, p, duration, steps, quasi_steady)
         return ca.Function(name, [x, u, p], [xn], ["x", "u", "p"], ["x_next"])
 
     def signal_expressions(self, x, p) -> dict:

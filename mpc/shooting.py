@@ -63,7 +63,7 @@ PATH_PARAMETERS = ("path_x", "path_y", "path_course")
 GEAR_LEG_PARAMETERS = ("gear_leg_x", "gear_leg_y", "gear_leg_course")
 # cost-side parameters: square-root weights of each residual (x seconds already), references and limits
 COST_PARAMETERS = (tuple(f"w_{n}" for n in STATE_RESIDUALS + INPUT_RESIDUALS)
-                   + ("speed_ref", "heading_ref", "azimuth_ref", "rpm_ref", "cross_track_ref", "gear_task", "gear_lead_s",
+                   + ("speed_ref", "heading_ref", "azimuth_ref", "rpm_ref", "rudder_ref", "cross_track_ref", "gear_task", "gear_lead_s",
                       "corridor_gear", "trawl_speed_task",
                       "scale_cross_track", "scale_speed", "scale_yaw_rate", "scale_heading", "scale_rpm",
                       "torque_limit", "power_limit", "corridor_limit", "heading_limit")
@@ -72,15 +72,24 @@ COST_PARAMETERS = (tuple(f"w_{n}" for n in STATE_RESIDUALS + INPUT_RESIDUALS)
 
 @dataclass(frozen=True)
 class Grid:
-    """The horizon's shooting grid: intervals of ``lengths`` (s, near first), each of its ``steps`` RK4 steps."""
+    """The horizon's shooting grid: intervals of ``lengths`` (s, near first), each of its ``steps`` RK4 steps, and
+    which are in the far horizon (``quasi_steady``: Prediction.interval_expression; none by default)."""
 
     lengths: tuple[float, ...]
     steps: tuple[int, ...]
+    quasi_steady: tuple[bool, ...] = ()
+
+    def __post_init__(self) -> None:
+        if not self.quasi_steady:
+            object.__setattr__(self, "quasi_steady", (False,) * len(self.lengths))
+        if not len(self.lengths) == len(self.steps) == len(self.quasi_steady):
+            raise ValueError(f"grid of {len(self.lengths)} lengths, {len(self.steps)} step counts and "
+                             f"{len(self.quasi_steady)} quasi-steady flags: expected one of each per interval")
 
     @classmethod
     def of(cls, config) -> "Grid":
-        """The grid of an MPC config (mpc.config.MpcConfig.interval_lengths, rk4_steps)."""
-        return cls(tuple(config.interval_lengths), tuple(config.rk4_steps))
+        """The grid of an MPC config (mpc.config.MpcConfig.interval_lengths, rk4_steps, quasi_steady)."""
+        return cls(tuple(config.interval_lengths), tuple(config.rk4_steps), tuple(config.quasi_steady))
 
     @property
     def intervals(self) -> int:
@@ -95,16 +104,21 @@ class Grid:
         """Each node's time from the first (s), (intervals + 1,)."""
         return np.concatenate([[0.0], np.cumsum(self.lengths)])
 
-    def kinds(self) -> list[tuple[float, int]]:
-        """The distinct (length, steps) of the intervals, in order of first use (one compiled stage each)."""
-        return list(dict.fromkeys(zip(self.lengths, self.steps)))
+    def interval_kinds(self) -> list[tuple[float, int, bool]]:
+        """Each interval's (length, steps, quasi_steady), near first."""
+        return list(zip(self.lengths, self.steps, self.quasi_steady))
+
+    def kinds(self) -> list[tuple[float, int, bool]]:
+        """The distinct (length, steps, quasi_steady) of the intervals, in order of first use (one compiled stage
+        each): the arguments of Prediction.interval_function."""
+        return list(dict.fromkeys(self.interval_kinds()))
 
     def tag(self) -> str:
         """A short name of the grid for file names."""
-        if len(set(self.lengths)) == 1:
+        if len(set(self.lengths)) == 1 and not any(self.quasi_steady):
             return f"N{self.intervals}_dt{self.lengths[0]:g}_M{self.steps[0]}"
         import hashlib
-        digest = hashlib.sha256(repr((self.lengths, self.steps)).encode()).hexdigest()[:8]
+        digest = hashlib.sha256(repr((self.lengths, self.steps, self.quasi_steady)).encode()).hexdigest()[:8]
         return f"N{self.intervals}_T{self.horizon_s:g}_{digest}"
 
 
@@ -124,7 +138,7 @@ def residual_expressions(pred: Prediction, x, u, p, c, with_inputs: bool = True)
         "cross_track": (g * lead + (1.0 - g) * (path_offset(x, ix, cp) - cp["cross_track_ref"])) / cp["scale_cross_track"],
         "speed": (speed - cp["speed_ref"]) / cp["scale_speed"],
         "yaw_rate": x[ix["r"]] / cp["scale_yaw_rate"],
-        "rudder": x[ix["delta"]] / lim.rudder_max,
+        "rudder": (x[ix["delta"]] - cp["rudder_ref"]) / lim.rudder_max,
         "thrust": x[ix["thrust"]] / t_max if pred.has_thruster else 0.0 * x[0],
         "rpm": (x[ix["n_ref"]] - cp["rpm_ref"]) / cp["scale_rpm"],
         "heading": (x[ix["psi"]] - cp["path_course"] - cp["heading_ref"]) / cp["scale_heading"],
@@ -207,9 +221,21 @@ class ShootingFunction:
         nc = len(COST_PARAMETERS)
         x, u, p = pred.symbols()
         c = ca.SX.sym("c", nc)
+        if any(grid.quasi_steady):
+            pred.check_quasi_steady()
         h = ca.SX.sym("h")  # the RK4 step, an argument: one generated step serves every interval length
-        xn = pred.rk4_step(x, u, p, h)
-        jstep = ca.Function("mpc_rk4_jac", [x, u, p, h], [xn, ca.jacobian(xn, x), ca.jacobian(xn, u)], {"cse": True})
+        jstep, step = {}, {}
+        for far in sorted(set(grid.quasi_steady)):  # the full dynamics' step, and the far horizon's
+            xn = pred.rk4_step(x, u, p, h, far)
+            jstep[far] = ca.Function(f"mpc_rk4_jac{int(far)}", [x, u, p, h], [xn, ca.jacobian(xn, x), ca.jacobian(xn, u)],
+                                     {"cse": True})
+            step[far] = ca.Function(f"mpc_rk4{int(far)}", [x, u, p, h], [xn])
+        # the far interval's ends (Prediction.interval_expression): the shaft settled where it starts, the governor
+        # where it ends; their Jacobians chain with the steps'
+        xs_sym = pred.settle_shaft(x)
+        settle_in = ca.Function("mpc_settle_shaft", [x], [xs_sym, ca.jacobian(xs_sym, x)])
+        xg_sym = pred.settle_governor(x, p)
+        settle_out = ca.Function("mpc_settle_governor", [x, p], [xg_sym, ca.jacobian(xg_sym, x)], {"cse": True})
         r = residual_expressions(pred, x, u, p, c)
         r_x = residual_expressions(pred, x, u, p, c, with_inputs=False)
         g = constraint_expressions(pred, x, p, c)
@@ -218,22 +244,29 @@ class ShootingFunction:
         # one interval of each distinct length: chain its RK4 steps and their Jacobians
         xk, uk, pk, ck = ca.MX.sym("x", nx), ca.MX.sym("u", nu), ca.MX.sym("p", npar), ca.MX.sym("c", nc)
         rk, jrx, jru, gk, jgk = node(xk, uk, pk, ck)
-        step = ca.Function("mpc_rk4", [x, u, p, h], [xn])
         stage, interval = {}, {}
-        for j, (length, steps) in enumerate(grid.kinds()):
+        for j, kind in enumerate(grid.kinds()):
+            length, steps, far = kind
             xs, A, B, xe = xk, ca.MX.eye(nx), ca.MX(nx, nu), xk
+            if far:
+                xs, A = settle_in(xk)
+                xe = xs
             for _ in range(steps):
-                xs, jx, ju = jstep(xs, uk, pk, length / steps)
+                xs, jx, ju = jstep[far](xs, uk, pk, length / steps)
                 A = ca.mtimes(jx, A)
                 B = ca.mtimes(jx, B) + ju
-                xe = step(xe, uk, pk, length / steps)
-            stage[length, steps] = ca.Function(f"mpc_stage{j}", [xk, uk, pk, ck], [xs, A, B, rk, jrx, jru, gk, jgk])
-            interval[length, steps] = ca.Function(f"mpc_interval{j}", [xk, uk, pk], [xe])
+                xe = step[far](xe, uk, pk, length / steps)
+            if far:
+                xs, jg = settle_out(xs, pk)
+                A, B = ca.mtimes(jg, A), ca.mtimes(jg, B)
+                xe = settle_out(xe, pk)[0]
+            stage[kind] = ca.Function(f"mpc_stage{j}", [xk, uk, pk, ck], [xs, A, B, rk, jrx, jru, gk, jgk])
+            interval[kind] = ca.Function(f"mpc_interval{j}", [xk, uk, pk], [xe])
         Xin, Uin, Pin = ca.MX.sym("X", nx * (N + 1)), ca.MX.sym("U", nu * N), ca.MX.sym("P", npar + nc * (N + 1))
         Xm = ca.reshape(Xin, nx, N + 1)
         Um = ca.reshape(Uin, nu, N)
         pm, cm = Pin[:npar], ca.reshape(Pin[npar:], nc, N + 1)  # a column of cost parameters per node
-        kinds = list(zip(grid.lengths, grid.steps))
+        kinds = grid.interval_kinds()
         calls = [stage[kinds[k]](Xm[:, k], Um[:, k], pm, cm[:, k]) for k in range(N)]
         outs = [ca.horzcat(*[call[o] for call in calls]) for o in range(8)]
         rN, jrN, gN, jgN = terminal(Xm[:, N], pm, cm[:, N])

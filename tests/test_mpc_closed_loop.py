@@ -245,7 +245,7 @@ def test_on_the_gear_s_line_the_references_carry_the_line_and_the_settled_crab()
         known = obs.known_environment(ship.pull)
         x = obs.prediction_state()
         c, g = ctl.config.constraints, ctl.config.gear
-        ship._crab = None  # recompute now
+        ship._trim = None  # recompute now
         refs = ship.references(x, known, obs.parameters(known), line_m=217.0)
         if steering == "line":
             line_ship, line_x = ship, x.copy()
@@ -255,6 +255,9 @@ def test_on_the_gear_s_line_the_references_carry_the_line_and_the_settled_crab()
             crab = float(trim.state[0, IDX["psi"]])
             assert math.degrees(crab) > 60.0  # BF 9 from the starboard quarter: a crab beyond the fixed 60 deg bound
             assert refs["heading_ref"] == pytest.approx(crab, abs=1e-12)
+            # the terminal manifold (gear.terminal_reference trim): the last node's rudder and rpm are the settled tow's
+            assert ship.terminal_references() == pytest.approx({"rudder_ref": float(trim.state[0, IDX["delta"]]),
+                                                                 "rpm_ref": float(trim.state[0, IDX["n"]])}, abs=1e-12)
             assert refs["cross_track_ref"] == 217.0 and refs["gear_task"] == 0.0 and refs["corridor_gear"] == 1.0
             assert refs["w_heading"] == pytest.approx(math.sqrt(g.heading_weight), rel=1e-12)  # per second of horizon
         else:
@@ -269,9 +272,10 @@ def test_on_the_gear_s_line_the_references_carry_the_line_and_the_settled_crab()
     # to the current's crab, clipped at asin(0.9), instead of failing the sample
     known = line_ship.observer.known_environment(line_ship.pull)
     known[ENV_IDX["current_east"]] = -2.5
-    line_ship._crab = None
+    line_ship._trim = None
     refs = line_ship.references(line_x, known, line_ship.observer.parameters(known), line_m=0.0)
-    assert line_ship._crab is None and refs["heading_ref"] == pytest.approx(math.asin(0.9), abs=1e-12)
+    assert line_ship._trim is None and refs["heading_ref"] == pytest.approx(math.asin(0.9), abs=1e-12)
+    assert line_ship.terminal_references() == {}  # no settled tow: the stage's references at the last node too
 
 
 # ------------------------------------------------------------------------------------------ 6. the gear's corridor at a corner

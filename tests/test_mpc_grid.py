@@ -20,7 +20,12 @@ def test_the_intervals_grow_geometrically_from_the_first_and_fill_the_horizon():
     assert np.ptp(ratio) < 1e-9 and ratio[0] > 1.0
     g = ratio[0]  # the series' sum by hand: a (g^n - 1) / (g - 1)
     assert 5.0 * (g**16 - 1.0) / (g - 1.0) == pytest.approx(300.0, rel=1e-9)
-    assert cfg.rk4_steps == tuple(math.ceil(t / cfg.prediction.rk4_step_s - 1e-9) for t in lengths)
+    # the far horizon (prediction.quasi_steady_from_s): the intervals that start at 25 s or later take 5 s steps
+    starts = np.concatenate([[0.0], np.cumsum(lengths)[:-1]])
+    far = starts >= 25.0
+    assert cfg.quasi_steady == tuple(far) and far.sum() == 12  # 0, 5, 10.8, 17.5 near; 25.3 s on far
+    steps = [math.ceil(t / (5.0 if f else cfg.prediction.rk4_step_s) - 1e-9) for t, f in zip(lengths, far)]
+    assert cfg.rk4_steps == tuple(steps) and sum(steps) == 103  # 488 at 0.625 s throughout
     uniform = load_mpc_config("mpc", horizon_s=60.0, intervals=12)
     assert uniform.interval_lengths == (5.0,) * 12
 

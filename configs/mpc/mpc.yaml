@@ -14,6 +14,13 @@ prediction:
   blend: 1.0e-2          # where blended by a sigmoid over 1e-2
   rk4_step_s: 0.625      # 8 RK4 steps per 5 s interval (the shaft's -3.4 1/s pole needs h < 0.8 s)
   trawl_model: quasi_static_gear  # the towed gear without its inertia: the warp slackens as the plant's (ship/trawl.py)
+  # The far horizon (intervals from 25 s on): the shaft at its set point and the pod's slew rounded over 5 s, in RK4
+  # steps of 5 s (103 steps where 488 were needed; mpc/prediction.py interval_expression). The shaft's fast pole
+  # (-3.3 1/s) is what held the step at 0.625 s; its slow pole (-0.15 1/s) has decayed to 2 % by 25 s. The next
+  # fastest mode is the thrust's lag (-0.2 1/s: 5 s steps keep it within 2 %). 300 s from a BF 9 beam plan: the
+  # ship 1.3 m and the gear 0.5 m from the full dynamics at 0.125 s steps (docs/benchmark.md).
+  quasi_steady_from_s: 25.0
+  far_rk4_step_s: 5.0
 weights:
   # 5 per (10 m)^2 s: with 1.0 the torque-limited MPC, set 100-140 m off the line by BF 9 from the beam at the
   # start, kept its speed instead of coming back (success 0.75, 41.5 m RMS in BF 9); with 5.0 it comes back
@@ -36,6 +43,7 @@ gear:
   heading_reference: trim  # the heading term on the gear's line pulls towards the settled tow's crab (ship.trim; mpc/config.py)
   heading_weight: 0.01
   crab_refresh_s: 30.0
+  terminal_reference: trim  # the last node's rudder and rpm references are the settled tow's: the terminal residuals vanish on ship.trim's balance
   gain: 1.0              # steering: lead only (the ablation, mpc/shooting.py): k of e_g + tau / (1 + k) de_g/dt
 scales: {cross_track_m: 10.0, speed_ms: 0.25, yaw_rate_deg_s: 0.5, heading_deg: 10.0}
 constraints:
