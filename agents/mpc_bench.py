@@ -13,7 +13,8 @@ the first sample of an episode is the cold start (IPOPT) and is reported apart. 
 solve_ms_p99, solve_ms_max (wall clock), cpu_ms_median, cpu_ms_p99 (the thread's CPU time: what the sample costs
 when other processes compete for the cores), failures (QP failures + timeouts + caught errors, i.e. fallbacks), samples,
 horizon_s, intervals, interval_s, control_interval_s, cold_start_s_median, build_s, load_average (the
-machine's 1-minute load at the start and at the end: other processes share the cores).
+machine's 1-minute load at the start and at the end: other processes share the cores), cpu_steal_fraction (the share of
+the CPUs' time a hypervisor gave other guests meanwhile, /proc/stat; null off Linux).
 """
 from __future__ import annotations
 
@@ -26,6 +27,24 @@ import time
 import numpy as np
 
 
+def cpu_times() -> tuple[float, float] | None:
+    """(steal, total) jiffies of all CPUs since boot from /proc/stat, None where there is none (not Linux)."""
+    try:
+        with open("/proc/stat") as f:
+            fields = [float(v) for v in f.readline().split()[1:]]
+    except (OSError, ValueError):
+        return None
+    return (fields[7] if len(fields) > 7 else 0.0), sum(fields[:8])
+
+
+def steal_fraction(start: tuple[float, float] | None, end: tuple[float, float] | None) -> float | None:
+    """The share of the CPUs' time the hypervisor gave to other guests between two ``cpu_times`` (a virtual machine's
+    noisy neighbours: the load average does not show it, yet every figure of the bench slows with it)."""
+    if start is None or end is None or end[1] <= start[1]:
+        return None
+    return (end[0] - start[0]) / (end[1] - start[1])
+
+
 def run(config: str = "mpc", episodes: int = 4, steps: int = 300, seed: int = 0) -> dict:
     """Run the benchmark; returns the JSON-ready figures (see the module docstring)."""
     from envs.vector import TrackKeepingVectorEnv
@@ -33,7 +52,7 @@ def run(config: str = "mpc", episodes: int = 4, steps: int = 300, seed: int = 0)
     from .base import ControllerContext, instrument_info, reset_instruments
     from .mpc_controller import MPCController
 
-    load_start = os.getloadavg()[0]
+    load_start, cpu_start = os.getloadavg()[0], cpu_times()
     scenarios = ["bf6", "bf7", "bf8", "bf9"]
     times, cpu, cold, failures, samples = [], [], [], 0, 0
     causes = {"qp_failures": 0, "timeouts": 0, "errors": 0}
@@ -92,6 +111,7 @@ def run(config: str = "mpc", episodes: int = 4, steps: int = 300, seed: int = 0)
         "build_s": build_s,
         "config": cfg.name,
         "load_average": [load_start, os.getloadavg()[0]],
+        "cpu_steal_fraction": steal_fraction(cpu_start, cpu_times()),
         "cpu_count": os.cpu_count(),
     }
 

@@ -12,7 +12,14 @@ from agents import mpc_bench
 # The JSON keys the bench printed as mpc.bench (git show bd6cfb4:mpc/bench.py, the dict ``run`` returns): a move keeps them.
 KEYS = {"solve_ms_median", "solve_ms_p99", "solve_ms_max", "cpu_ms_median", "cpu_ms_p99", "failures", "qp_failures",
         "timeouts", "errors", "qp_statuses", "samples", "horizon_s", "intervals", "interval_s", "control_interval_s",
-        "cold_start_s_median", "build_s", "config", "load_average", "cpu_count"} | {"interval_lengths_s"}  # issue 18
+        "cold_start_s_median", "build_s", "config", "load_average", "cpu_count"} | {"interval_lengths_s", "cpu_steal_fraction"}
+
+
+def test_the_steal_fraction_is_the_steal_jiffies_over_all_of_them():
+    """/proc/stat's cpu line: user nice system idle iowait irq softirq steal (jiffies); the share of steal between two
+    readings, by hand: 30 of 400."""
+    assert mpc_bench.steal_fraction((100.0, 1000.0), (130.0, 1400.0)) == pytest.approx(30.0 / 400.0)
+    assert mpc_bench.steal_fraction(None, (1.0, 2.0)) is None and mpc_bench.steal_fraction((1.0, 2.0), (1.0, 2.0)) is None
 
 
 @pytest.mark.parametrize("argv", [["--episodes", "0"], ["--steps", "1"]])
