@@ -212,6 +212,9 @@ class SolverSpec(Frozen):
     proximal_weight: NonNegative = 0.1
     step_limits: StepLimits = StepLimits()
     extra_iterations: Annotated[int, Field(ge=0, le=20)] = 0
+    # threads that evaluate the shooting intervals (mpc.shooting.ShootingFunction): 2 splits them in two parts of equal
+    # RK4 work, one on a worker thread; the data, and so every result, are the same bit for bit as with 1
+    shooting_threads: Annotated[int, Field(ge=1, le=2)] = 1
     step_tolerance: Annotated[float, Field(gt=0, allow_inf_nan=False)] = 0.25
     recover_after_fallbacks: Annotated[int, Field(ge=1, le=1000)] = 5
 

@@ -69,7 +69,7 @@ class MpcBuild:
         self.model, self.config, self.dt = model, config, dt
         self.pred = Prediction(model, config.prediction)
         self.grid = Grid.of(config)
-        self.shooting = ShootingFunction(self.pred, self.grid)
+        self.shooting = ShootingFunction(self.pred, self.grid, threads=config.solver.shooting_threads)
         self.observer_functions = ObserverFunctions(self.pred, dt, config.observer.rk4_step_s)
         self.build_s = time.perf_counter() - started
 
@@ -85,7 +85,7 @@ _BUILDS: dict = {}
 def build_for(model: ShipModel, config: MpcConfig, dt: float) -> MpcBuild:
     """The shared build of a vessel model and config (one per process and grid; the C is cached on disk)."""
     key = (model.cfg.model_dump_json(), model.options, config.prediction, config.interval_lengths,
-           config.rk4_steps, config.observer.rk4_step_s, dt)
+           config.rk4_steps, config.quasi_steady, config.solver.shooting_threads, config.observer.rk4_step_s, dt)
     if key not in _BUILDS:
         _BUILDS[key] = MpcBuild(model, config, dt)
     return _BUILDS[key]

@@ -38,7 +38,9 @@ library serves every MPC config with the same horizon grid and prediction (``mpc
 from __future__ import annotations
 
 import math
+import os
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import casadi as ca
@@ -211,9 +213,14 @@ class ShootingFunction:
     one row for every node or a row (N+1, nc) per node, ``node_parameters``):
     F (N, nx), A (N, nx, nx), B (N, nx, nu), r (N, nr), Jr_x (N, nr, nx), Jr_u (N, nr, nu) at the nodes 0..N-1,
     r_N (nr_x,), Jr_N (nr_x, nx) at the last node, g (N+1, ng) and G (N+1, ng, nx) at all nodes.
+
+    ``threads`` (1 or 2): the intervals are compiled as that many functions of about equal RK4 work
+    (``split_intervals``), evaluated side by side (``evaluate``).
     """
 
-    def __init__(self, pred: Prediction, grid: Grid, name: str = "mpc_shooting") -> None:
+    def __init__(self, pred: Prediction, grid: Grid, name: str = "mpc_shooting", threads: int = 1) -> None:
+        if threads not in (1, 2):
+            raise ValueError(f"threads must be 1 or 2, got {threads!r}")
         self.pred, self.grid = pred, grid
         nx, nu, npar, N = pred.nx, pred.nu, pred.np, grid.intervals
         self.nr_x, self.nr_u, self.ng = len(STATE_RESIDUALS), len(INPUT_RESIDUALS), len(CONSTRAINTS)
@@ -268,26 +275,35 @@ class ShootingFunction:
         pm, cm = Pin[:npar], ca.reshape(Pin[npar:], nc, N + 1)  # a column of cost parameters per node
         kinds = grid.interval_kinds()
         calls = [stage[kinds[k]](Xm[:, k], Um[:, k], pm, cm[:, k]) for k in range(N)]
-        outs = [ca.horzcat(*[call[o] for call in calls]) for o in range(8)]
         rN, jrN, gN, jgN = terminal(Xm[:, N], pm, cm[:, N])
-        flat = [ca.vec(ca.densify(o)) for o in outs + [rN, jrN, gN, jgN]]  # dense: the C writes every entry
-        self.symbolic = ca.Function(name, [Xin, Uin, Pin], [ca.vertcat(*flat)])
+        self.parts = split_intervals(grid.steps, threads)
+        part_functions = []
+        for j, (first, last) in enumerate(self.parts):  # each part: its intervals' blocks (the last part: the terminal's too)
+            outs = [ca.horzcat(*[call[o] for call in calls[first:last]]) for o in range(8)]
+            ends = [rN, jrN, gN, jgN] if last == N else []
+            flat = [ca.vec(ca.densify(o)) for o in outs + ends]  # dense: the C writes every entry
+            part_functions.append(ca.Function(f"{name}_part{j}", [Xin, Uin, Pin], [ca.vertcat(*flat)]))
         # the rollout: nodes from x_0 and the inputs (an initial guess consistent with the dynamics)
         x0_in = ca.MX.sym("x0", nx)
         nodes = [x0_in]
         for k in range(N):
             nodes.append(interval[kinds[k]](nodes[-1], Um[:, k], pm))
         self.rollout_symbolic = ca.Function(f"{name}_rollout", [x0_in, Uin, Pin], [ca.vertcat(*nodes)])
-        self.sizes = [("F", (nx, N)), ("A", (nx, nx * N)), ("B", (nx, nu * N)), ("r", (self.nr, N)),
-                      ("Jr_x", (self.nr, nx * N)), ("Jr_u", (self.nr, nu * N)), ("g", (self.ng, N)), ("G", (self.ng, nx * N)),
-                      ("r_N", (self.nr_x, 1)), ("Jr_N", (self.nr_x, nx)), ("g_N", (self.ng, 1)), ("G_N", (self.ng, nx))]
         stem = cache_stem("trawlgym_mpc", pred.model.cfg.name, pred.model.options.tag, grid.tag(),
-                          f"s{pred.spec.sharpness:g}", f"b{pred.spec.blend:g}")
+                          f"s{pred.spec.sharpness:g}", f"b{pred.spec.blend:g}", f"t{len(self.parts)}")
         started = time.perf_counter()
-        self._fn, self._rollout = compile_batch([self.symbolic, self.rollout_symbolic], stem)
+        *self._parts, self._rollout = compile_batch(part_functions + [self.rollout_symbolic], stem)
         self.build_s = time.perf_counter() - started
         self.n_parameters = npar
         self.n_cost = nc
+
+    def block_sizes(self, intervals: int, terminal: bool) -> list[tuple[str, tuple[int, int]]]:
+        """The (name, (rows, columns)) of the column-major blocks a part of ``intervals`` intervals writes, in order."""
+        nx, nu, n = self.pred.nx, self.pred.nu, intervals
+        sizes = [("F", (nx, n)), ("A", (nx, nx * n)), ("B", (nx, nu * n)), ("r", (self.nr, n)),
+                 ("Jr_x", (self.nr, nx * n)), ("Jr_u", (self.nr, nu * n)), ("g", (self.ng, n)), ("G", (self.ng, nx * n))]
+        return sizes + ([("r_N", (self.nr_x, 1)), ("Jr_N", (self.nr_x, nx)), ("g_N", (self.ng, 1)), ("G_N", (self.ng, nx))]
+                        if terminal else [])
 
     def rollout(self, x0: np.ndarray, U: np.ndarray, p: np.ndarray) -> np.ndarray:
         """Nodes (N+1, nx) of the prediction from x0 (nx,) under inputs U (N, nu), parameters p (np,)."""
@@ -297,18 +313,27 @@ class ShootingFunction:
         return out.reshape(self.grid.intervals + 1, self.pred.nx)
 
     def evaluate(self, X: np.ndarray, U: np.ndarray, p: np.ndarray, c: np.ndarray) -> dict:
-        """Problem data at the iterate (X, U); see the class docstring for the shapes."""
-        pred, N = self.pred, self.grid.intervals
-        nx, nu = pred.nx, pred.nu
+        """Problem data at the iterate (X, U); see the class docstring for the shapes. With two parts, the first is
+        evaluated in a worker thread while this one evaluates the second (ctypes releases the GIL): the same C on
+        the same numbers, so the data are the same bit for bit."""
+        N, nx, nu = self.grid.intervals, self.pred.nx, self.pred.nu
         xin = np.ascontiguousarray(X, dtype=np.float64).reshape(1, -1)  # rows of X are nodes: vec of (nx, N+1) column-major
         uin = np.ascontiguousarray(U, dtype=np.float64).reshape(1, -1)
         pin = np.concatenate([p, node_parameters(c, N).ravel()]).reshape(1, -1)
-        out = self._fn(xin, uin, pin)[0]
-        data, k = {}, 0
-        for key, (rows, cols) in self.sizes:
-            size = rows * cols
-            data[key] = out[k:k + size].reshape(cols, rows).T  # column-major block
-            k += size
+        if len(self._parts) == 1:
+            outs = [self._parts[0](xin, uin, pin)[0]]
+        else:
+            pending = _worker().submit(self._parts[0], xin, uin, pin)
+            last = self._parts[1](xin, uin, pin)[0]
+            outs = [pending.result()[0], last]
+        blocks: dict[str, list] = {}
+        for out, (first, end) in zip(outs, self.parts):
+            k = 0
+            for key, (rows, cols) in self.block_sizes(end - first, end == N):
+                size = rows * cols
+                blocks.setdefault(key, []).append(out[k:k + size].reshape(cols, rows).T)  # column-major block
+                k += size
+        data = {key: v[0] if len(v) == 1 else np.concatenate(v, axis=1) for key, v in blocks.items()}
         return {
             "F": data["F"].T,
             "A": data["A"].reshape(nx, N, nx).transpose(1, 0, 2),
@@ -321,3 +346,39 @@ class ShootingFunction:
             "r_N": data["r_N"][:, 0],
             "Jr_N": data["Jr_N"],
         }
+
+
+def split_intervals(steps: tuple[int, ...], threads: int) -> list[tuple[int, int]]:
+    """Contiguous parts [first, end) of the intervals, one per thread (at most one per interval), each with about the
+    same number of RK4 steps (the work of an interval's data is its steps')."""
+    n = len(steps)
+    threads = max(1, min(int(threads), n))
+    if threads == 1:
+        return [(0, n)]
+    total, cuts, done = float(sum(steps)), [0], 0.0
+    for k, m in enumerate(steps):
+        done += m
+        if len(cuts) < threads and done >= total * len(cuts) / threads and k + 1 < n:
+            cuts.append(k + 1)
+    cuts.append(n)
+    return list(zip(cuts[:-1], cuts[1:]))
+
+
+_WORKER: ThreadPoolExecutor | None = None
+
+
+def _worker() -> ThreadPoolExecutor:
+    """This process's one worker thread for the shooting parts (made when first needed, and afresh after a fork: a
+    forked child has none of its parent's threads)."""
+    global _WORKER
+    if _WORKER is None:
+        _WORKER = ThreadPoolExecutor(max_workers=1, thread_name_prefix="mpc_shooting")
+    return _WORKER
+
+
+def _forget_worker() -> None:
+    global _WORKER
+    _WORKER = None
+
+
+os.register_at_fork(after_in_child=_forget_worker)

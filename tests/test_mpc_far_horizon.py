@@ -130,7 +130,11 @@ def test_the_lag_the_quasi_steady_shaft_drops_is_the_pi_loop_s_ramp_error():
     u = np.zeros(pred.nu)
     u[pred.iu["n_ref_rate"]] = a
     x0[pred.ix["thrust"]] = 0.0
-    x = np.asarray(pred.interval_function(60.0, 480)(x0, u, p)).ravel()
+    step = pred.interval_function(0.125, 1)
+    x = x0
+    for _ in range(480):  # 60 s of ramp
+        x = step(x, u, p)
+    x = np.asarray(x).ravel()
     lag = x[pred.ix["n_ref"]] - x[pred.ix["n"]]
 
     def torque(n: float) -> float:
@@ -152,15 +156,17 @@ def test_the_far_horizon_s_rollout_keeps_to_the_full_dynamics():
     the ship and gear positions at 300 s within 2 m of each other (the gear answers the ship over its ~300 s, so this
     bounds what the plan's cost sees), the heading within 0.5 deg. The error is the shaft's dropped lag and the far
     step's truncation; the near horizon keeps the full dynamics (its nodes agree to 1 cm)."""
+    import casadi as ca
+
     from mpc.controller import build_for
-    from mpc.shooting import Grid, ShootingFunction
     from ship.model import load_model
 
     cfg = load_mpc_config("mpc")
     build = build_for(load_model("trawler"), cfg, 1.0)
     pred, far = build.pred, build.shooting
-    fine = ShootingFunction(pred, Grid(far.grid.lengths, tuple(math.ceil(t / 0.125) for t in far.grid.lengths)),
-                            name="mpc_far_test_fine")
+    xs, us, ps = pred.symbols()
+    h = ca.SX.sym("h")
+    step = ca.Function("fine_step", [xs, us, ps, h], [pred.rk4_step(xs, us, ps, h)])  # the full dynamics, CasADi's VM
     x0, p, _ = _settled(build)
     N = far.grid.intervals
     U = np.zeros((N, pred.nu))
@@ -168,7 +174,13 @@ def test_the_far_horizon_s_rollout_keeps_to_the_full_dynamics():
     U[:, pred.iu["n_ref_rate"]] = 0.003 * np.cos(np.arange(N))
     angle = np.linspace(0.5, 2.5, N)
     U[:, pred.iu["force_x"]], U[:, pred.iu["force_y"]] = 5e4 * np.cos(angle), 5e4 * np.sin(angle)
-    Xf, Xr = fine.rollout(x0, U, p), far.rollout(x0, U, p)
+    Xf, z = [x0], x0
+    for k, length in enumerate(far.grid.lengths):
+        m = math.ceil(length / 0.125)
+        for _ in range(m):
+            z = step(z, U[k], p, length / m)
+        Xf.append(np.asarray(z).ravel())
+    Xf, Xr = np.array(Xf), far.rollout(x0, U, p)
     ix = pred.ix
     near = ~np.concatenate([[False], np.asarray(far.grid.quasi_steady)]) | (np.arange(N + 1) == 0)
     for a, b in (("x", "y"), ("gear_x", "gear_y")):

@@ -186,3 +186,45 @@ def test_trust_regions_halve_on_a_reversal_and_grow_back_within_their_limits():
     t.update(t.last.copy())
     t.update(t.last.copy())  # two steps the same way: 7.5 x 1.2^2 = 10.8 kN
     assert t.limit[0, 0] == pytest.approx(10.8e3)
+
+
+def test_the_intervals_split_in_contiguous_parts_of_about_equal_work():
+    """mpc.shooting.split_intervals: the shipped grid's 103 RK4 steps in two parts of 53 and 50 (by hand: 8 + 10 + 11 +
+    13 + 2 + 3 + 3 + 3 and 4 + 4 + 5 + 6 + 6 + 7 + 8 + 10), one part per interval at most, and one part for one thread."""
+    from mpc.shooting import split_intervals
+
+    steps = (8, 10, 11, 13, 2, 3, 3, 3, 4, 4, 5, 6, 6, 7, 8, 10)
+    assert split_intervals(steps, 2) == [(0, 8), (8, 16)]
+    assert split_intervals(steps, 1) == [(0, 16)]
+    assert split_intervals((5,), 2) == [(0, 1)]
+    assert split_intervals((1, 1, 1, 1), 2) == [(0, 2), (2, 4)]
+
+
+def test_two_threads_give_the_same_shooting_data_bit_for_bit():
+    """``solver.shooting_threads: 2`` (two compiled parts, one on a worker thread) against 1 on the same iterate and
+    parameters: every array identical, so no result depends on the thread count; 3 threads are refused."""
+    from mpc.controller import build_for
+    from mpc.shooting import ShootingFunction
+    from ship.model import load_model
+
+    model = load_model("trawler")
+    cfg = load_mpc_config("mpc", horizon_s=60.0, intervals=4, first_interval_s=10.0)
+    one = build_for(model, cfg.model_copy(update={"solver": cfg.solver.model_copy(update={"shooting_threads": 1})}), 1.0)
+    two = build_for(model, cfg.model_copy(update={"solver": cfg.solver.model_copy(update={"shooting_threads": 2})}), 1.0)
+    assert len(two.shooting.parts) == 2 and len(one.shooting.parts) == 1
+    from ship.layout import ENV_IDX, ENVIRONMENT
+    from ship.trim import settle
+
+    pred = one.pred
+    env = np.zeros(len(ENVIRONMENT))
+    env[ENV_IDX["pull"]], env[ENV_IDX["wave_tp"]], env[ENV_IDX["current_east"]] = model.default_pull, 10.0, 0.3
+    x0 = pred.from_plant(settle(model, np.zeros(1), 1.5433, env[None, :].copy()).state[0])
+    p = pred.parameters(env)
+    U = np.zeros((4, pred.nu))
+    U[:, pred.iu["delta_rate"]], U[:, pred.iu["force_y"]] = [0.01, -0.02, 0.0, 0.01], 3e4
+    X = one.shooting.rollout(x0, U, p) + 0.01  # off the rollout: gaps and all
+    c = np.random.default_rng(0).normal(size=one.shooting.n_cost)
+    a, b = one.shooting.evaluate(X, U, p, c), two.shooting.evaluate(X, U, p, c)
+    assert set(a) == set(b) and all(np.array_equal(a[k], b[k]) for k in a)
+    with pytest.raises(ValueError, match="threads must be 1 or 2"):
+        ShootingFunction(pred, one.shooting.grid, threads=3)
