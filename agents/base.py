@@ -159,6 +159,11 @@ class Controller(ABC):
         """Counters of the controller's own fallbacks and events since ``reset`` (e.g. failed solves); default none."""
         return {}
 
+    def end_episodes(self, ended: np.ndarray) -> None:
+        """The ships whose episodes have ended (bool (n,)), as the benchmark's runner learns them: their actions are
+        ignored from now until the next ``reset`` (the vector env goes on stepping them). A controller may stop its
+        work for them, and its ``diagnostics`` then count the episodes alone; default: nothing."""
+
     def _check_reset(self, n: int, seeds: Optional[Sequence[Optional[int]]]) -> None:
         """Validate reset's arguments and remember n (helper for subclasses)."""
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:

@@ -99,6 +99,7 @@ class MPCController(Controller):
         self.legs = self.guide.legs if self.guide is not None else LegTracker(context.track, context.dt, waypoint_scale, lever)
         self.ships: list = []
         self._azimuth: list[Optional[float]] = []
+        self._ended = np.zeros(0, dtype=bool)  # ships whose episodes have ended (end_episodes)
 
     def reset(self, n: int, seeds: Optional[Sequence[Optional[int]]] = None) -> None:
         from mpc.controller import ShipMpc
@@ -110,6 +111,7 @@ class MPCController(Controller):
         for ship in self.ships:
             ship.reset()
         self._azimuth = [None] * n
+        self._ended = np.zeros(n, dtype=bool)
         self.last_decision_s = np.zeros(n)
         if self.guide is not None:
             self.guide.reset(n)
@@ -164,6 +166,9 @@ class MPCController(Controller):
         actions = np.zeros((self.n, ctx.act_dim), dtype=np.float32)
         sc = ctx.scales
         for i, ship in enumerate(self.ships):
+            if self._ended[i]:  # its episode is over (end_episodes): no solve, no counts, a zero action
+                self.last_decision_s[i] = 0.0
+                continue
             started = time.perf_counter()
             y, wind = measurements(decoded, info, i, self._azimuth[i], float(self.legs.along[i]))
             self._azimuth[i] = y["azimuth"]
@@ -223,6 +228,15 @@ class MPCController(Controller):
         if rec is None:
             raise RuntimeError("this MPC keeps no record (params record: false)")
         return rec
+
+    def end_episodes(self, ended: np.ndarray) -> None:
+        """Stop the MPC of the ships whose episodes have ended (AgentController.end_episodes): a ship the vector env has
+        reset under it would otherwise plan on from a jump its plan cannot explain: failed QPs and recoveries the
+        diagnostics counted on ships the runner no longer scored (docs/benchmark.md, "The MPC's far horizon")."""
+        ended = np.asarray(ended, dtype=bool)
+        if ended.shape != (self.n,):
+            raise ValueError(f"{self.name}.end_episodes: expected a bool mask of shape ({self.n},), got {ended.shape}")
+        self._ended = self._ended | ended
 
     def diagnostics(self) -> dict[str, float]:
         total: dict[str, float] = {}

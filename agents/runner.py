@@ -197,6 +197,7 @@ def _run_batch(loaded: LoadedSpec, suite: Suite, batch: Sequence[Episode], run: 
             exited[ended] = np.asarray(step_info["corridor_exit"])[ended]
             clipped[ended] = np.asarray(step_info["clipped_actions_total"])[ended]
             alive &= ~ended
+            controller.end_episodes(~alive)
         if not alive.any():
             break
         info = instrument_info(step_info)

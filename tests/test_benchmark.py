@@ -247,6 +247,7 @@ class Recording(Controller):
 
     sizes: list = []
     configs: list = []
+    ended: list = []  # the masks of every end_episodes call
 
     def __init__(self, context, params=None, source="<dict>"):
         super().__init__(context, params, source)
@@ -259,12 +260,16 @@ class Recording(Controller):
         Recording.sizes.append(len(obs))
         return np.zeros((len(obs), self.context.act_dim), dtype=np.float32)
 
+    def end_episodes(self, ended):
+        Recording.ended.append(np.array(ended))
+
 
 @pytest.fixture()
 def recording(tmp_path, monkeypatch):
     monkeypatch.setitem(registry.KINDS, "recording", registry.Kind("tests.test_benchmark:Recording"))
     monkeypatch.setattr(Recording, "sizes", [])
     monkeypatch.setattr(Recording, "configs", [])
+    monkeypatch.setattr(Recording, "ended", [])
     spec = tmp_path / "recording.yaml"
     spec.write_text("controller: recording\ndescription: records its batch sizes\n")
     return str(spec)
@@ -275,6 +280,8 @@ def test_the_probe_calls_act_with_one_ship(recording):
     suite = parse_suite({**SMOKE, "scenarios": ["bf6", "bf8"], "seeds": [0, 1], "duration_s": 20, "max_batch": 3}, "<test>")
     run = run_controller(recording, suite, one_ship_calls=7)
     assert Recording.sizes == [3] * 20 + [1] * 20 + [1] * 7
+    # the runner tells the controller which ships' episodes have ended (here all of a batch at its 20th step)
+    assert [m.tolist() for m in Recording.ended] == [[True] * 3, [True]]
     assert run.act_calls == 40  # the probe's calls are not the benchmark's
     assert run.one_ship_decision_s.shape == (7,) and np.all(run.one_ship_decision_s > 0)
     Recording.sizes.clear()

@@ -331,6 +331,20 @@ def test_the_mpc_controller_steers_a_batch_in_the_env():
     # BF 6 from the beam sets the ships 1 m/s to port while they turn 40 deg into it (measured: 12 m to starboard at
     # the start, 20 m to port after 40 s, then back on the line): far inside the 157 m corridor
     assert np.all(np.abs(step_info["cross_track_m"]) < 50.0), step_info["cross_track_m"]
+    # a ship whose episode the runner has ended (AgentController.end_episodes) is no longer solved for or counted
+    ctl.end_episodes(np.array([True, False]))
+    samples = [ship.diagnostics()["samples"] for ship in ctl.ships]
+    for _ in range(3):
+        actions = ctl.act(obs, info)
+        obs, _, _, _, step_info = env.step(actions)
+        info = instrument_info(step_info)
+    assert [ship.diagnostics()["samples"] for ship in ctl.ships] == [samples[0], samples[1] + 3]
+    assert np.all(actions[0] == 0.0) and ctl.last_decision_s[0] == 0.0 and ctl.last_decision_s[1] > 0.0
+    with pytest.raises(ValueError, match=r"end_episodes: expected a bool mask of shape \(2,\)"):
+        ctl.end_episodes(np.array([True]))
+    ctl.reset(2)  # a new episode: every ship is solved for again
+    ctl.act(obs, info)
+    assert all(ship.diagnostics()["samples"] == 1 for ship in ctl.ships)
 
 
 def test_ipopt_is_the_robust_alternative_for_every_sample(build):
