@@ -29,7 +29,14 @@ What differs from the plant (ship.integrator over ship.model), and why:
   could follow. The ``taut`` warp of before pulled harder the faster the ship closed on its gear, and its
   rollouts from such states left the finite numbers, issue 18 item 4);
 * the second shaft, the overload timer and the overload integral are left out (a twin screw is predicted with both shafts at n);
-* the shaft and governor ODE are kept (the governor's slow pole makes n = n_ref a poor prediction);
+* the shaft and governor ODE are kept in the near horizon (the governor's slow pole, about -0.15 1/s, makes n = n_ref
+  a poor prediction of the next seconds). In the far horizon (``PredictionSpec.quasi_steady_from_s``, 25 s in the
+  shipped configs: that pole has decayed to 2 %) the shaft is quasi-steady: n = n_ref where an interval starts and
+  n' = n_ref' through it, the governor's integral set to the load L Q_rated where it ends (so the demand constraint
+  reads the load, as in steady running), and the pod's slew rounded over the far step instead of AZIMUTH_TAU_S.
+  Those two fast modes (the shaft's -3.3 1/s, the slew's -2 1/s) are what held the RK4 step at 0.625 s; without
+  them the fastest far mode is the thrust's lag (-0.2 1/s, then the yaw pair at |lambda| 0.2), and 5 s steps keep
+  |lambda h| <= 1. What it drops is the PI loop's lag behind a ramping set point, q a / k_i (tests/test_mpc_far_horizon.py);
 * three body-axis acceleration biases (``bias_u``, ``bias_v`` m/s^2, ``bias_r`` rad/s^2) are added to
   u', v', r' as parameters: the disturbance observer's estimate of what the model does not know.
 
