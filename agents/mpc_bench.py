@@ -10,8 +10,8 @@ BF 6-9 in turn with wind, waves and current from the starboard beam (gusty wind:
 observer), for ``steps`` control intervals of 1 s each. Every sample after the episode's first is timed
 (``ShipMpc.last_sample_s``: the observer, the references, the shift, the SQP step with HPIPM, the commands);
 the first sample of an episode is the cold start (IPOPT) and is reported apart. JSON keys: solve_ms_median,
-solve_ms_p99, solve_ms_max (wall clock), cpu_ms_median, cpu_ms_p99 (the thread's CPU time: what the sample costs
-when other processes compete for the cores), failures (QP failures + timeouts + caught errors, i.e. fallbacks), samples,
+solve_ms_p99, solve_ms_max (wall clock), cpu_ms_median, cpu_ms_p99 (the calling thread's CPU time: what the sample costs
+when other processes compete for the cores; with ``solver.shooting_threads: 2`` the worker thread's share is left out), failures (QP failures + timeouts + caught errors, i.e. fallbacks), samples,
 horizon_s, intervals, interval_s, control_interval_s, cold_start_s_median, build_s, load_average (the
 machine's 1-minute load at the start and at the end: other processes share the cores), cpu_steal_fraction (the share of
 the CPUs' time a hypervisor gave other guests meanwhile, /proc/stat; null off Linux).
