@@ -230,7 +230,7 @@ class MPCController(Controller):
         return rec
 
     def end_episodes(self, ended: np.ndarray) -> None:
-        """Stop the MPC of the ships whose episodes have ended (AgentController.end_episodes): a ship the vector env has
+        """Stop the MPC of the ships whose episodes have ended (Controller.end_episodes): a ship the vector env has
         reset under it would otherwise plan on from a jump its plan cannot explain: failed QPs and recoveries the
         diagnostics counted on ships the runner no longer scored (docs/benchmark.md, "The MPC's far horizon")."""
         ended = np.asarray(ended, dtype=bool)

@@ -148,7 +148,7 @@ class ShipMpc:
         self._fallbacks_in_a_row = 0
         # the settled tow in the estimated weather (heading rad, rudder rad, rpm rev/s; gear.heading_reference)
         self._trim: Optional[tuple[float, float, float]] = None
-        self._crab_age = 0.0  # s since it was computed
+        self._trim_age = 0.0  # s since it was computed
         self._note = SampleNote()
         self.record: Optional[MpcRecord] = MpcRecord(self._record_layout()) if record else None
         self._plan_terms = plan_terms(self.planner.terminal_factor, slack_penalties(config),
@@ -215,11 +215,11 @@ class ShipMpc:
         implies, the current estimate; rpm within the task's range, torque within the margin): its heading (rad from
         the leg's course), rudder (rad) and propeller rate (rev/s), refreshed every ``gear.crab_refresh_s``; None
         while no balance is found."""
-        self._crab_age += self.limits.dt
-        if self._trim is None or self._crab_age >= self.config.gear.crab_refresh_s:
+        self._trim_age += self.limits.dt
+        if self._trim is None or self._trim_age >= self.config.gear.crab_refresh_s:
             from ship.trim import settle
 
-            self._crab_age = 0.0
+            self._trim_age = 0.0
             try:
                 trim = settle(self.build.model, np.zeros(1), self.limits.speed, env[None, :].copy(),
                               rpm_range=(self.limits.rpm_low, self.limits.rpm_high),
@@ -255,7 +255,7 @@ class ShipMpc:
         self.side = 1.0
         self._shifted = False
         self._fallbacks_in_a_row = 0
-        self._trim, self._crab_age = None, 0.0
+        self._trim, self._trim_age = None, 0.0
         self._note = SampleNote()
         if self.record is not None:
             self.record.clear()

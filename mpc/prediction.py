@@ -157,7 +157,7 @@ class Prediction:
 
     def continuous(self, x, u, p, quasi_steady: bool = False):
         """dx/dt (SX, order of state_names) at state x, inputs u, parameters p. ``quasi_steady``: the far horizon's
-        dynamics (``settle``; the module docstring): the shaft at its set point, n' = n_ref' and the governor held,
+        dynamics (``interval_expression``; the module docstring): the shaft at its set point, n' = n_ref' and the governor held,
         and the pod's slew rounded over ``far_azimuth_tau_s``."""
         xdot_full = self.bundle.dynamics(self.full_state(x), p[: len(ENVIRONMENT)])
         if self.has_thruster:
@@ -196,7 +196,7 @@ class Prediction:
         return max(AZIMUTH_TAU_S, self.spec.far_rk4_step_s)
 
     def settle_shaft(self, x):
-        """State x (SX) with the shaft at its set point, n = n_ref: where a far interval starts (``settle``)."""
+        """State x (SX) with the shaft at its set point, n = n_ref: where a far interval starts (``interval_expression``)."""
         if "n" not in self.ix:
             return x
         return ca.vertcat(*[x[self.ix["n_ref"]] if name == "n" else x[i] for i, name in enumerate(self.state_names)])
@@ -204,7 +204,7 @@ class Prediction:
     def settle_governor(self, x, p):
         """State x (SX) with the governor's integral at the steady torque, gov = L Q_rated (the engine load of the
         force code at x: the propeller's and the PTO's torque), so that the governor's demand is the load, as in
-        steady running: where a far interval ends (``settle``)."""
+        steady running: where a far interval ends (``interval_expression``)."""
         if "governor" not in self.ix:
             return x
         load = self.signal_expressions(x, p)["engine_load_ratio"] * self.model.engine.rated_torque

@@ -237,12 +237,12 @@ class ShootingFunction:
             jstep[far] = ca.Function(f"mpc_rk4_jac{int(far)}", [x, u, p, h], [xn, ca.jacobian(xn, x), ca.jacobian(xn, u)],
                                      {"cse": True})
             step[far] = ca.Function(f"mpc_rk4{int(far)}", [x, u, p, h], [xn])
-        # the far interval's ends (Prediction.interval_expression): the shaft settled where it starts, the governor
-        # where it ends; their Jacobians chain with the steps'
-        xs_sym = pred.settle_shaft(x)
-        settle_in = ca.Function("mpc_settle_shaft", [x], [xs_sym, ca.jacobian(xs_sym, x)])
-        xg_sym = pred.settle_governor(x, p)
-        settle_out = ca.Function("mpc_settle_governor", [x, p], [xg_sym, ca.jacobian(xg_sym, x)], {"cse": True})
+        if any(grid.quasi_steady):  # a far interval's ends (Prediction.interval_expression): the shaft settled where
+            # it starts, the governor where it ends; their Jacobians chain with the steps'
+            xs_sym = pred.settle_shaft(x)
+            settle_in = ca.Function("mpc_settle_shaft", [x], [xs_sym, ca.jacobian(xs_sym, x)])
+            xg_sym = pred.settle_governor(x, p)
+            settle_out = ca.Function("mpc_settle_governor", [x, p], [xg_sym, ca.jacobian(xg_sym, x)], {"cse": True})
         r = residual_expressions(pred, x, u, p, c)
         r_x = residual_expressions(pred, x, u, p, c, with_inputs=False)
         g = constraint_expressions(pred, x, p, c)

@@ -331,7 +331,7 @@ def test_the_mpc_controller_steers_a_batch_in_the_env():
     # BF 6 from the beam sets the ships 1 m/s to port while they turn 40 deg into it (measured: 12 m to starboard at
     # the start, 20 m to port after 40 s, then back on the line): far inside the 157 m corridor
     assert np.all(np.abs(step_info["cross_track_m"]) < 50.0), step_info["cross_track_m"]
-    # a ship whose episode the runner has ended (AgentController.end_episodes) is no longer solved for or counted
+    # a ship whose episode the runner has ended (Controller.end_episodes) is no longer solved for or counted
     ctl.end_episodes(np.array([True, False]))
     samples = [ship.diagnostics()["samples"] for ship in ctl.ships]
     for _ in range(3):
