@@ -77,7 +77,7 @@ class MPCController(Controller):
         super().__init__(context, params, source)
         from mpc.config import load_mpc_config
         from mpc.controller import TaskLimits, build_for
-        from ship.model import load_model
+        from mpc.prediction import prediction_vessel
 
         self.params = parse_mapping(MPCParams, dict(params or {}), source, "mpc controller params")
         self.config = load_mpc_config(self.params.config, **self.params.overrides)
@@ -86,11 +86,9 @@ class MPCController(Controller):
         self.limits = TaskLimits(speed=context.speed, corridor=context.corridor, dt=context.dt,
                                  rpm_low=sc["n_mid"] - sc["n_half"], rpm_high=sc["n_mid"] + sc["n_half"],
                                  gear=task.reference == "gear", trawl_speed=task.speed == "trawl")
-        # the prediction model is the configured vessel (the default trawler) with the env's load-model options,
-        # whatever variant the plant is; or, with prediction.vessel "env", the env's own model
-        vessel = self.config.prediction.vessel
-        prediction_model = context.model if vessel == "env" else load_model(vessel, context.model.options)
-        self.build = build_for(prediction_model, self.config, context.dt)
+        # the prediction model is the configured vessel (the default trawler) with the env's load-model options and
+        # warp length, whatever variant the plant is; or, with prediction.vessel "env", the env's own model
+        self.build = build_for(prediction_vessel(self.config.prediction, context.model), self.config, context.dt)
         trawl = context.model.trawl
         lever = -trawl.x_tow if trawl is not None and trawl.states else None
         waypoint_scale = context.scales["waypoint_scale"]

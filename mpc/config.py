@@ -135,9 +135,14 @@ class PredictionSpec(Frozen):
 
     The far horizon: the intervals that start ``quasi_steady_from_s`` (s) or more after the first node are predicted
     with the quasi-steady shaft and pod (mpc.prediction.Prediction.interval_expression) in steps of at most
-    ``far_rk4_step_s``; None predicts every interval with the full dynamics at ``rk4_step_s``."""
+    ``far_rk4_step_s``; None predicts every interval with the full dynamics at ``rk4_step_s``.
+
+    ``warp_from_plant``: the prediction's warp length (m of warp out) is the plant's, whatever ``vessel`` says. The
+    winch counter tells the bridge how much warp is out, so it is a measurement, not a model the MPC must guess
+    (mpc.prediction.prediction_vessel); the gear's mass and drag, the hull and the rudder stay the vessel's."""
 
     vessel: str = "trawler"
+    warp_from_plant: bool = True
     sharpness: Positive = 1e-3
     blend: Positive = 1e-2
     rk4_step_s: Positive = 0.625

@@ -75,6 +75,22 @@ FORCE_ROUNDING_N = 100.0  # N: |F| = F^2 / sqrt(F^2 + e^2), smooth at zero force
 LIFT_N = 3.0 * FORCE_ROUNDING_N  # N: the least commanded force a plan keeps (Prediction.lift_forces)
 
 
+def prediction_vessel(spec: PredictionSpec, plant: ShipModel) -> ShipModel:
+    """The vessel model the prediction is built from: ``spec.vessel`` (a name or path; ``env``: the plant itself)
+    with the plant's load-model options and, with ``spec.warp_from_plant``, the plant's warp length (the winch
+    counter's reading: the warp's stiffness and sag, which scale with its length, follow it in ship.trawl)."""
+    from ship.model import load_model
+
+    if spec.vessel == "env":
+        return plant
+    model = load_model(spec.vessel, plant.options)
+    ours, theirs = model.cfg.trawl, plant.cfg.trawl
+    if not spec.warp_from_plant or ours is None or theirs is None or ours.warp_length_m == theirs.warp_length_m:
+        return model
+    trawl = ours.model_copy(update={"warp_length_m": theirs.warp_length_m})
+    return load_model(model.cfg.model_copy(update={"trawl": trawl}), plant.options)
+
+
 class Prediction:
     """The prediction configuration of a plant model (see the module docstring)."""
 
