@@ -284,14 +284,15 @@ class TrackKeepingCore:
         Settled: the trim (ship.trim) in the episode's mean weather on the course ``heading`` (rad, the track's plus
         the drawn offset), so the gusts start from their mean. Otherwise, and for a ship whose trim finds no balance
         (none of 20,000 random BF 9 draws of the default task since the drift-scan fallback; some of the heavier-gear
-        and MMG-rudder variants' BF 9 draws, which need more than the torque limit; reset info ``settled`` False), on
-        ``heading`` straight ahead."""
+        variant's BF 9 draws, which need more than the torque limit; reset info ``settled`` False), on ``heading``
+        straight ahead. With the thruster in the actions, a ship whose rudder alone cannot hold the balance (the MMG
+        rudder's BF 9 quartering and crossed seas) starts in the thruster-assisted balance (ship.thruster_trim)."""
         if not self.config.initial.settled:
             return (self.model.initial_state(self.speed, self.initial_n, heading, ships.size, env), np.zeros(ships.size, bool),
                     np.zeros(ships.size, np.int64))
         means = np.array([self.weather.draws[i].weather.environment(1)[0] for i in ships])
         trim = settle(self.model, heading, self.speed, means, self.actions.rpm_bounds,
-                      self.config.initial.settled_torque_ratio)
+                      self.config.initial.settled_torque_ratio, thruster=self.actions.use_thruster)
         state, unsettled = trim.state, ~trim.settled
         if unsettled.any():
             state[unsettled] = self.model.initial_state(self.speed, self.initial_n, heading[unsettled],

@@ -71,7 +71,7 @@ def test_json_output_counts_every_draw_once(capsys):
     r = json.loads(capsys.readouterr().out)
     assert (r["beaufort"], r["scenario"], r["draws"], r["seed"]) == (9, "bf9", N, SEED)
     assert r["settled"] == N and r["settled_fraction"] == 1.0
-    assert r["newton_settled"] == N - 3 and r["methods"] == {"none": 0, "newton": N - 3, "drift_scan": 3}
+    assert r["newton_settled"] == N - 3 and r["methods"] == {"none": 0, "newton": N - 3, "drift_scan": 3, "thruster": 0}
     lo, hi = r["wilson95"]
     assert lo < r["settled_fraction"] <= hi == 1.0
     assert r["wilson95"] == pytest.approx(list(sf.wilson_interval(N, N)))
@@ -93,7 +93,7 @@ def test_text_output(capsys):
     assert out.startswith(f"BF 9 (bf9, trawler, 3.00 kn, 76-100 rpm, Q/Q_rated <= 0.95): {N} draws from seed {SEED}")
     assert f"settled:               {N} of {N} = 100.00 % (95 % Wilson interval" in out
     assert f"compiled Newton alone: {N - 3} of {N} = 62.50 %" in out
-    assert "settled by:            newton 5, drift_scan 3; not settled 0" in out
+    assert "settled by:            newton 5, drift_scan 3, thruster 0; not settled 0" in out
     rows = [line.split() for line in out.splitlines() if line.startswith("  ") and line.split()[0] in
             {name for name, _, _ in sf.SECTORS}]
     assert len(rows) == 10 and sum(int(r[3]) for r in rows) == N

@@ -5,7 +5,8 @@
 Issue 17 item 5: the settled start (envs/README.md "Episodes") failed for 3.5 % of BF 9 draws, all with the weather
 from astern. This command draws ``--draws`` episodes of the task in Beaufort ``B`` (the presets trackkeeping_bf6..9:
 scenario configs/scenarios/bf<B>, random directions) as the environment draws them, trims each ship (ship.trim.settle:
-3 kn through the water, the task's rpm range 76-100, Q / Q_rated <= 0.95) and prints the settled fraction with its
+3 kn through the water, the task's rpm range 76-100, Q / Q_rated <= 0.95, the thruster helping where the rudder
+cannot, as the environment with its thruster does) and prints the settled fraction with its
 95 % Wilson interval, the fraction the first, compiled Newton solve alone settles (the trim before the drift scan),
 and the unsettled ships per direction sector of the wind relative to the course over ground (head 0-22.5 deg, bow
 22.5-67.5, beam 67.5-112.5, quarter 112.5-157.5, following 157.5-180, each side; the waves come from within 30 deg of
@@ -104,7 +105,7 @@ def study(beaufort: int = 9, draws: int = 4000, seed: int = 0) -> dict:
     model = ep["model"]
     rpm = tuple(units.rpm_to_rps(v) for v in RPM_RANGE)
     t0 = time.perf_counter()
-    trim = settle(model, ep["course"], ep["speed"], ep["env"], rpm, TORQUE_RATIO)
+    trim = settle(model, ep["course"], ep["speed"], ep["env"], rpm, TORQUE_RATIO, thruster=True)
     seconds = time.perf_counter() - t0
     newton = trim.method == SETTLE_METHODS.index("newton")
     sector, starboard = sector_of(np.degrees(ep["wind_from"] - ep["course"]))
