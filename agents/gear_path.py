@@ -32,7 +32,9 @@ measured and fed back as in a steady tow: the steering error is e_P + delta + k 
 * delta a slow estimate of e_g + tau de_g/dt - e_P (low-passed over ``offset_time_constant_s``): for a gear on its
   tractrix e_g + tau de_g/dt is where it is heading (tau = d / V), so delta is how far the ship must sit off its
   modelled path for its gear to head onto the track. It is held while the gear is on or within d after an arc (the
-  legs of ship and gear differ there) and starts bumpless: the first error steered by is the gear's own cross-track;
+  legs of ship and gear differ there) of a corner that swings the gear more than the trawl positioning resolves
+  (``hold_swing_m``: a 60 deg turn holds, the 5 deg chord corners of a long arc do not, so round the haul turn's half
+  circle delta goes on learning), and starts bumpless: the first error steered by is the gear's own cross-track;
 * k (``gain``) the gear's own error e_g, which answers before the slow delta has caught up.
 
 The current is measured as a bridge measures it, ground velocity (GNSS) minus water velocity (the two-axis log) in
@@ -80,6 +82,11 @@ class GearLineSpec(Frozen):
     rebuild_s: Positive = 10.0
     preview_m: NonNegative = 100.0
     smooth_m: NonNegative = 60.0
+    # a corner holds delta only where its arc swings the gear more than this off its first leg (gear_route): the
+    # trawl positioning's accuracy (5 m, mpc ObserverSpec.measured_gear_m). A 60 deg corner with R = d swings it 0.18 d
+    # (90 m) and holds; the 5 deg corners of a polygon arc (the haul turn's 36 segments) swing it 0.5 m and do not, so
+    # round a long arc delta goes on learning what the path leaves out, as on a straight leg
+    hold_swing_m: NonNegative = 5.0
 
 
 @dataclass(frozen=True)
@@ -113,11 +120,20 @@ class Polyline:
         return a[..., 0] + f * (b[..., 0] - a[..., 0]), a[..., 1] + f * (b[..., 1] - a[..., 1]), self.course[k]
 
 
-def gear_route(points: np.ndarray, radius_m: float, extend_m: float, hold_after_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def corner_swing(radius_m: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """How far (m) a gear on an arc of ``radius_m`` round a corner turning ``theta`` (rad) lies off its first leg where
+    the env changes its leg: R (1 - sqrt(1 - tan^2(theta / 2))) (module docstring), R where tan(theta / 2) >= 1."""
+    t2 = np.tan(0.5 * np.abs(theta)) ** 2
+    return radius_m * (1.0 - np.sqrt(np.clip(1.0 - t2, 0.0, 1.0)))
+
+
+def gear_route(points: np.ndarray, radius_m: float, extend_m: float, hold_after_m: float,
+               hold_swing_m: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The gear's wanted path along the track ``points`` ((K, 2) north, east, m): the legs, each corner rounded by an arc
     of ``radius_m`` tangent to both legs (at most the radius the corner's legs leave room for), the first and last legs
     extended by ``extend_m`` (the ship sails ahead of its gear). Returns samples (M, 2), their tangent course (M,, rad)
-    and whether each is on an arc or within ``hold_after_m`` after one (M,, bool)."""
+    and whether the feedback's delta is held at each (M,, bool): on an arc or within ``hold_after_m`` after one, for
+    the corners whose arc swings the gear more than ``hold_swing_m`` off its first leg (``corner_swing``)."""
     points = np.asarray(points, dtype=float)
     delta = np.diff(points, axis=0)
     course = np.arctan2(delta[:, 1], delta[:, 0])
@@ -126,6 +142,7 @@ def gear_route(points: np.ndarray, radius_m: float, extend_m: float, hold_after_
     turn = np.angle(np.exp(1j * np.diff(course))) if len(course) > 1 else np.zeros(0)
     radius = np.minimum(radius_m, room_radius)
     cut = np.where(np.isfinite(room_radius), radius * np.tan(0.5 * theta), 0.0)  # tangent length of each corner
+    holds_corner = corner_swing(radius, theta) > hold_swing_m
     out, courses, on_arc = [], [], []
 
     def straight(a: np.ndarray, b: np.ndarray, chi: float) -> None:
@@ -152,7 +169,7 @@ def gear_route(points: np.ndarray, radius_m: float, extend_m: float, hold_after_
             radial = np.stack([-np.sin(chi), np.cos(chi)], axis=1) * side
             out.append(centre - radius[leg] * radial)
             courses.append(chi)
-            on_arc.append(np.ones(n, dtype=bool))
+            on_arc.append(np.full(n, bool(holds_corner[leg])))
             start = points[leg + 1] + cut[leg] * tangent[leg + 1]
         else:
             start = end
@@ -160,7 +177,7 @@ def gear_route(points: np.ndarray, radius_m: float, extend_m: float, hold_after_
     courses.append(np.array([course[-1]]))
     on_arc.append(np.zeros(1, dtype=bool))
     samples, chi, arc = np.concatenate(out), np.concatenate(courses), np.concatenate(on_arc)
-    # hold from an arc's first sample to hold_after_m past its last
+    # hold from a holding arc's first sample to hold_after_m past its last
     along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(samples, axis=0).T))])
     hold = arc.copy()
     for end in np.flatnonzero(arc[:-1] & ~arc[1:]):
@@ -443,7 +460,7 @@ class GearGuide:
         if key not in self._routes:  # the gear's route for this distance (the track's, the same for every ship)
             d = key * ROUTE_DISTANCE_M
             self._routes[key] = gear_route(self.track.points, self.spec.turn_radius_over_distance * d,
-                                           2.0 * (d + self.lever) + 500.0, d)
+                                           2.0 * (d + self.lever) + 500.0, d, self.spec.hold_swing_m)
         gear, course, hold = self._routes[key]
         ship = smoothed(ship_route(gear, course, distance_m, self.lever, current, speed), hold, self.spec.smooth_m)
         return Polyline.through(*ship), Polyline.through(gear, hold)

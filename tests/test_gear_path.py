@@ -228,6 +228,27 @@ def test_the_hold_covers_the_arc_and_a_warp_length_after_it():
     assert not hold[along > arc_end + 300.0 + 5.0].any()
 
 
+def test_a_corner_holds_only_where_its_arc_swings_the_gear_more_than_the_positioning_resolves():
+    """corner_swing by hand: R (1 - sqrt(1 - tan^2(theta/2))): 60 deg with R = d is 0.1835 d (1 - sqrt(2/3)); a 5 deg
+    chord corner of the haul turn (configs/envs/trackkeeping_haul_turn.yaml: 36 chords of a 1,000 m radius half
+    circle) with R = 500 m is 0.48 m, under the 5 m threshold: that route is held nowhere, the dog-leg's arc is."""
+    from agents.gear_path import corner_swing
+    from envs.config import HaulTurnTrack
+    from envs.track import haul_turn_points
+
+    assert corner_swing(np.array([500.0]), np.array([math.radians(60.0)]))[0] == pytest.approx(500.0 * (1 - math.sqrt(2 / 3)))
+    assert corner_swing(np.array([500.0]), np.array([math.radians(5.0)]))[0] == pytest.approx(
+        500.0 * (1 - math.sqrt(1 - math.tan(math.radians(2.5)) ** 2)))
+    assert corner_swing(np.array([100.0]), np.array([math.radians(120.0)]))[0] == 100.0  # tan(60 deg) > 1: R
+    haul = haul_turn_points(HaulTurnTrack(kind="haul_turn", leg_m=600, spacing_m=2000, turn="starboard", arc_segments=36))
+    _, course, hold = gear_route(haul, 500.0, 0.0, 500.0, hold_swing_m=5.0)
+    assert np.ptp(np.unwrap(course)) == pytest.approx(math.pi, abs=1e-6) and not hold.any()
+    _, _, hold_all = gear_route(haul, 500.0, 0.0, 500.0)  # no threshold: every chord corner holds, the turn throughout
+    assert hold_all.mean() > 0.5
+    _, _, hold_dogleg = gear_route(DOGLEG_PORT, 500.0, 0.0, 300.0, hold_swing_m=5.0)
+    assert np.array_equal(hold_dogleg, gear_route(DOGLEG_PORT, 500.0, 0.0, 300.0)[2]) and hold_dogleg.any()
+
+
 def test_delta_is_held_where_the_path_says_so():
     guide = _guide(GearLineSpec(offset_time_constant_s=10.0))
     guide.update(_straight(100.0, 0.0))
