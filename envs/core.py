@@ -49,6 +49,7 @@ from ship.model import ENV_IDX, IDX, STATE, ModelOptions, ShipModel, load_model
 from ship.overload import step_cost
 from ship.scenario import options_for
 from ship.simulator import Simulator
+from ship.thruster_trim import settle_with_thruster
 from ship.trim import settle
 
 from . import observations, rewards
@@ -291,8 +292,8 @@ class TrackKeepingCore:
             return (self.model.initial_state(self.speed, self.initial_n, heading, ships.size, env), np.zeros(ships.size, bool),
                     np.zeros(ships.size, np.int64))
         means = np.array([self.weather.draws[i].weather.environment(1)[0] for i in ships])
-        trim = settle(self.model, heading, self.speed, means, self.actions.rpm_bounds,
-                      self.config.initial.settled_torque_ratio, thruster=self.actions.use_thruster)
+        solve = settle_with_thruster if self.actions.use_thruster else settle
+        trim = solve(self.model, heading, self.speed, means, self.actions.rpm_bounds, self.config.initial.settled_torque_ratio)
         state, unsettled = trim.state, ~trim.settled
         if unsettled.any():
             state[unsettled] = self.model.initial_state(self.speed, self.initial_n, heading[unsettled],

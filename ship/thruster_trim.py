@@ -3,7 +3,8 @@
 ship.trim balances the mean weather with heading, rudder and propeller rate, the thruster idle. A rudder with less
 authority at a large crab (the MMG 2015 rudder's flow straightening, alpha_R = delta - gamma_R beta_R, at the 68 deg
 crab of a BF 9 stern-quartering sea) can need more than its 35 deg: then no rudder-only balance exists, though a
-trawler in that weather holds its tow with the thruster pushing the bow. This module finds that balance.
+trawler in that weather holds its tow with the thruster pushing the bow. This module finds that balance
+(``settle_with_thruster``: ship.trim.settle first, this for the ships it leaves unsettled).
 
 Unknowns per ship: drift (heading less the flow direction through the water, rad), rudder delta (rad), propeller
 rate n (rev/s), thruster azimuth (rad, clockwise from ahead) and effective thrust T (N). Equations: du/dt = dv/dt =
@@ -29,7 +30,8 @@ from .integrator import as_mapping
 from .layout import ENVIRONMENT, IDX, STATE
 from .model import ShipModel
 from .overload import engine_load_ratio
-from .xp import casadi_ops, numpy_ops
+from .trim import _KNOWN, SETTLE_METHODS, Trim, _known_at, _trim_state, settle
+from .xp import casadi_ops, numpy_ops, wrap_angle
 
 UNKNOWNS = ("drift", "delta", "n", "azimuth", "thrust")
 RESIDUAL_TOLERANCE = 1e-6  # m/s^2 (surge, sway) and rad/s^2 x Lpp (yaw): as ship.trim's
@@ -40,8 +42,6 @@ STARTS = ((0.0, 0.3, math.pi / 2, 0.5), (0.0, -0.3, -math.pi / 2, 0.5), (0.2, 0.
 @lru_cache(maxsize=8)
 def _problem(model: ShipModel):
     """The parametric NLP of a model (IPOPT) and the residual function, (z, known, p) -> (residual (3,), L)."""
-    from .trim import _KNOWN, _trim_state
-
     z = ca.SX.sym("z", len(UNKNOWNS))
     known = ca.SX.sym("known", len(_KNOWN))  # ship.trim's known inputs; psi0 is the flow direction through the water
     p = ca.SX.sym("p", len(ENVIRONMENT))
@@ -94,9 +94,34 @@ def assist(model: ShipModel, known: np.ndarray, env: np.ndarray, lo: float, hi: 
 
 def assisted_state(model: ShipModel, known: np.ndarray, z: np.ndarray, env: np.ndarray) -> np.ndarray:
     """The STATE rows (N, len(STATE)) of balances ``z`` (N, 5, from ``assist``), the governor holding their load."""
-    from .trim import _KNOWN, _trim_state
-
     s = _trim_state(numpy_ops, model, known[:, 4] + z[:, 0], z[:, 1], z[:, 2], as_mapping(_KNOWN, list(known.T)))
     state = np.column_stack([np.broadcast_to(s[name], z.shape[:1]) for name in STATE])
     state[:, IDX["azimuth"]], state[:, IDX["thrust"]] = z[:, 3], z[:, 4]
     return model.balance_governor(state, env)
+
+
+def settle_with_thruster(model: ShipModel, course: np.ndarray, speed: float, env: np.ndarray,
+                         rpm_range: tuple[float, float] | None = None, torque_limit: float | None = None) -> Trim:
+    """ship.trim.settle, and for the ships it leaves unsettled the thruster-assisted balance at ``speed`` (m/s
+    through the water; method ``thruster`` in Trim.method, the thruster's azimuth and thrust in the state). The same
+    arguments as settle; a vessel without a thruster gets settle's answer."""
+    trim = settle(model, course, speed, env, rpm_range, torque_limit)
+    redo = np.flatnonzero(~trim.settled)
+    if model.thruster is None or not redo.size:
+        return trim
+    course = np.asarray(course, dtype=np.float64).reshape(-1)
+    env = np.ascontiguousarray(env, dtype=np.float64)
+    lo, hi = rpm_range if rpm_range is not None else (0.0, model.limits.n_max)
+    limit = math.inf if torque_limit is None else float(torque_limit)
+    known = _known_at(model, course[redo], np.full(redo.size, speed), env[redo], np.full(redo.size, 0.5 * (lo + hi)))
+    z, found, loads, residuals = assist(model, known, env[redo], lo, hi, limit)
+    if not found.any():
+        return trim
+    ships, known, z = redo[found], known[found], z[found]
+    state, settled, residual = trim.state.copy(), trim.settled.copy(), trim.residual.copy()
+    drift, speeds, torque, method = trim.drift_deg.copy(), trim.speed.copy(), trim.torque_ratio.copy(), trim.method.copy()
+    state[ships] = assisted_state(model, known, z, env[ships])
+    settled[ships], residual[ships], speeds[ships], torque[ships] = True, residuals[found], speed, loads[found]
+    drift[ships] = np.degrees(wrap_angle(numpy_ops, z[:, 0]))
+    method[ships] = SETTLE_METHODS.index("thruster")
+    return Trim(state, settled, residual, drift, speeds, torque, method)

@@ -205,7 +205,7 @@ ACROSS_MARGIN = 1.05  # and no slower than this multiple of the current across t
 
 
 def settle(model: ShipModel, course: np.ndarray, speed: float, env: np.ndarray,
-           rpm_range: tuple[float, float] | None = None, torque_limit: float | None = None, thruster: bool = False) -> Trim:
+           rpm_range: tuple[float, float] | None = None, torque_limit: float | None = None) -> Trim:
     """The settled state (module docstring) of ships on ``course`` (N,) rad in ``env`` (N, len(ENVIRONMENT), the mean
     weather), at ``speed`` m/s through the water where they can hold it.
 
@@ -214,10 +214,7 @@ def settle(model: ShipModel, course: np.ndarray, speed: float, env: np.ndarray,
     the ship settles at the highest speed that keeps within them (against the weather); where it needs a rate below
     the range, at the lowest speed the lowest rate gives (before the weather). With the current as a load
     (ModelOptions.current = 'load') the water is at rest in the kinematics and the current acts as a force.
-
-    ``thruster``: a ship that neither solve settles (its rudder cannot hold the balance) is balanced with the bow
-    thruster's help at ``speed`` (ship.thruster_trim; method ``thruster``), the thruster's azimuth and thrust in its
-    state; without a thruster on the vessel this does nothing."""
+    (ship.thruster_trim.settle_with_thruster adds the thruster's help for the ships this leaves unsettled.)"""
     course = np.asarray(course, dtype=np.float64).reshape(-1)
     env = np.ascontiguousarray(env, dtype=np.float64)
     m = course.size
@@ -238,30 +235,8 @@ def settle(model: ShipModel, course: np.ndarray, speed: float, env: np.ndarray,
         better = redo[take]
         known[better], z[better], speeds[better] = k2[take], z2[take], v2[take]
         method[better] = SETTLE_METHODS.index("drift_scan")
-    trim = dataclasses.replace(_trim(model, known, z, speeds, lo, hi, limit, env), method=method)
-    redo = np.flatnonzero(~trim.settled)
-    if thruster and model.thruster is not None and redo.size:
-        trim = _with_thruster(model, trim, redo, course, speed, env, n0, lo, hi, limit)
-    return trim
-
-
-def _with_thruster(model: ShipModel, trim: Trim, redo: np.ndarray, course: np.ndarray, speed: float, env: np.ndarray,
-                   n0: np.ndarray, lo: float, hi: float, limit: float) -> Trim:
-    """``trim`` with the ships ``redo`` that the thruster-assisted balance settles replaced by it (ship.thruster_trim)."""
-    from .thruster_trim import assist, assisted_state
-
-    known = _known_at(model, course[redo], np.full(redo.size, speed), env[redo], n0[redo])
-    z, found, loads, residuals = assist(model, known, env[redo], lo, hi, limit)
-    if not found.any():
-        return trim
-    ships, known, z = redo[found], known[found], z[found]
-    state, settled, residual = trim.state.copy(), trim.settled.copy(), trim.residual.copy()
-    drift, speeds, torque, method = trim.drift_deg.copy(), trim.speed.copy(), trim.torque_ratio.copy(), trim.method.copy()
-    state[ships] = assisted_state(model, known, z, env[ships])
-    settled[ships], residual[ships], speeds[ships], torque[ships] = True, residuals[found], speed, loads[found]
-    drift[ships] = np.degrees(wrap_angle(numpy_ops, z[:, 0]))
-    method[ships] = SETTLE_METHODS.index("thruster")
-    return Trim(state, settled, residual, drift, speeds, torque, method)
+    trim = _trim(model, known, z, speeds, lo, hi, limit, env)
+    return dataclasses.replace(trim, method=method)
 
 
 def _speed_rules(model: ShipModel, course: np.ndarray, speed: float, env: np.ndarray, n0: np.ndarray, lo: float,

@@ -1,4 +1,4 @@
-"""The thruster-assisted settled tow (ship.thruster_trim, ship.trim.settle(thruster=True)).
+"""The thruster-assisted settled tow (ship.thruster_trim.settle_with_thruster).
 
 The premise, from ship.trim itself: with the MMG 2015 rudder (configs/vessels/trawler_mmg_rudder.yaml) the trawler
 has no rudder-only balance in the BF 9 stern-quartering sea (it needs more than its 35 deg at a crab of about 60 deg),
@@ -16,7 +16,7 @@ from envs.vector import TrackKeepingVectorEnv
 from ship.layout import ENVIRONMENT, IDX, STATE
 from ship.model import load_model
 from ship.overload import engine_load_ratio
-from ship.thruster_trim import assist
+from ship.thruster_trim import assist, settle_with_thruster
 from ship.trim import SETTLE_METHODS, settle
 from ship.xp import numpy_ops
 
@@ -60,7 +60,7 @@ def test_the_thruster_balance_holds_in_the_plants_own_force_code(mmg):
     env, core = mmg
     model = core.model
     lo, hi = core.actions.rpm_bounds
-    trim = settle(model, np.zeros(1), core.speed, env, (lo, hi), LOAD_LIMIT, thruster=True)
+    trim = settle_with_thruster(model, np.zeros(1), core.speed, env, (lo, hi), LOAD_LIMIT)
     assert trim.settled[0] and SETTLE_METHODS[trim.method[0]] == "thruster"
     state = trim.state
     accelerations, load = numpy_balance(model, state, env)
@@ -87,7 +87,7 @@ def test_of_the_balances_it_takes_the_one_with_least_actuator_effort(mmg):
     env, core = mmg
     model = core.model
     lo, hi = core.actions.rpm_bounds
-    trim = settle(model, np.zeros(1), core.speed, env, (lo, hi), LOAD_LIMIT, thruster=True)
+    trim = settle_with_thruster(model, np.zeros(1), core.speed, env, (lo, hi), LOAD_LIMIT)
     delta, thrust = trim.state[0, IDX["delta"]], trim.state[0, IDX["thrust"]]
     effort = (delta / model.limits.rudder_max) ** 2 + (thrust / model.thruster.command_limit) ** 2
     assert abs(delta) < model.limits.rudder_max - math.radians(5.0)
@@ -105,7 +105,7 @@ def test_only_the_ships_the_rudder_cannot_hold_use_the_thruster():
     env, core = mean_weather("trawler", "bf9")
     lo, hi = core.actions.rpm_bounds
     plain = settle(core.model, np.zeros(1), core.speed, env, (lo, hi), LOAD_LIMIT)
-    assisted = settle(core.model, np.zeros(1), core.speed, env, (lo, hi), LOAD_LIMIT, thruster=True)
+    assisted = settle_with_thruster(core.model, np.zeros(1), core.speed, env, (lo, hi), LOAD_LIMIT)
     assert np.array_equal(plain.state, assisted.state) and np.array_equal(plain.method, assisted.method)
     assert assisted.state[0, IDX["thrust"]] == 0.0
 

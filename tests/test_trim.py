@@ -299,6 +299,7 @@ def test_a_ship_the_trim_cannot_settle_starts_straight_ahead(monkeypatch):
         return dataclasses.replace(trim, settled=np.arange(trim.settled.size) % 2 == 0)
 
     monkeypatch.setattr(envs.core, "settle", half_settled)
+    monkeypatch.setattr(envs.core, "settle_with_thruster", half_settled)  # the env with its thruster calls this one
     core, info = _beam_core(True)
     assert info["settled"].tolist() == [True, False, True, False]
     assert (core.state[1::2, IDX["delta"]] == 0).all() and (core.state[0::2, IDX["delta"]] > 0).all()

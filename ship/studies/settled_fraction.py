@@ -4,7 +4,7 @@
 
 Issue 17 item 5: the settled start (envs/README.md "Episodes") failed for 3.5 % of BF 9 draws, all with the weather
 from astern. This command draws ``--draws`` episodes of the task in Beaufort ``B`` (the presets trackkeeping_bf6..9:
-scenario configs/scenarios/bf<B>, random directions) as the environment draws them, trims each ship (ship.trim.settle:
+scenario configs/scenarios/bf<B>, random directions) as the environment draws them, trims each ship (ship.thruster_trim.settle_with_thruster:
 3 kn through the water, the task's rpm range 76-100, Q / Q_rated <= 0.95, the thruster helping where the rudder
 cannot, as the environment with its thruster does) and prints the settled fraction with its
 95 % Wilson interval, the fraction the first, compiled Newton solve alone settles (the trim before the drift scan),
@@ -33,7 +33,8 @@ from ..cli import emit, fail
 from ..configbase import ConfigError
 from ..gusts import GustGenerator
 from ..scenario import load_scenario, model_for, resolve_weather
-from ..trim import SETTLE_METHODS, settle
+from ..thruster_trim import settle_with_thruster
+from ..trim import SETTLE_METHODS
 
 # the task's defaults (envs/config.py; configs/envs/trackkeeping_bf<B>.yaml sets only the scenario)
 WAVE_SPREAD_DEG = 30.0  # weather.wave_spread_deg
@@ -105,7 +106,7 @@ def study(beaufort: int = 9, draws: int = 4000, seed: int = 0) -> dict:
     model = ep["model"]
     rpm = tuple(units.rpm_to_rps(v) for v in RPM_RANGE)
     t0 = time.perf_counter()
-    trim = settle(model, ep["course"], ep["speed"], ep["env"], rpm, TORQUE_RATIO, thruster=True)
+    trim = settle_with_thruster(model, ep["course"], ep["speed"], ep["env"], rpm, TORQUE_RATIO)
     seconds = time.perf_counter() - t0
     newton = trim.method == SETTLE_METHODS.index("newton")
     sector, starboard = sector_of(np.degrees(ep["wind_from"] - ep["course"]))
