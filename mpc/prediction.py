@@ -73,6 +73,9 @@ AZIMUTH_TAU_S = 0.5  # s: the slew's linear region (an error of slew x 0.5 s = 6
 HOLD_FRACTION = 0.02  # of T_max: the env's thruster_deadband (envs.config.ActionSpec), below which the azimuth holds
 FORCE_ROUNDING_N = 100.0  # N: |F| = F^2 / sqrt(F^2 + e^2), smooth at zero force
 LIFT_N = 3.0 * FORCE_ROUNDING_N  # N: the least commanded force a plan keeps (Prediction.lift_forces)
+# Prediction.load_constraint: the requested load keeps its gradient up to K (L_cap - limit) past the limit (20: 0.8
+# at the trawler's 80 rpm, where L_cap is 0.99), and the constraint lets go where the cap is below the limit
+LOAD_CAP_GAIN = 20.0
 
 
 def prediction_vessel(spec: PredictionSpec, plant: ShipModel) -> ShipModel:
@@ -261,6 +264,36 @@ class Prediction:
         """SIGNALS of ship.symbolic at state x (SX): torque ratio, overload margin, thruster power ratio, water velocity."""
         values = self.bundle.signals(self.full_state(x), p[: len(ENVIRONMENT)])
         return {n: values[self.bundle.signal_names.index(n)] for n in SIGNALS}
+
+    def requested_load_ratio(self, x, sig: dict):
+        """The engine load the plan asks for at state x (SX), (Q_prop + Q_PTO request) / Q_rated: the thruster's PTO
+        request before the engine's spare torque caps it (ship.thruster pto_request). It is the load L where the
+        PTO gets what it asks, and more than L where it does not. Constraining L alone had no way out of that cap:
+        once a plan's thrust asks more than the engine spares, the PTO takes all of the spare, L sits at
+        Q_max / Q_rated - the reserve (1.05) with no gradient in the thrust or the rpm, and the torque's slack was a
+        constant 0.1 at the far nodes of 1,858 of the 1,860 samples of a BF 9 haul turn (issue 18). The request keeps
+        the thrust's gradient there. ``sig``: the signal_expressions at x. Without a PTO-fed thruster: L."""
+        th, engine = self.model.thruster, self.model.engine
+        if th is None or th.supply_source != "pto" or engine is None:
+            return sig["engine_load_ratio"]
+        n = x[self.ix["n"]] if "n" in self.ix else x[self.ix["n_ref"]]
+        return sig["shaft_torque_ratio"] + th.pto_request(self.xp, x[self.ix["thrust"]], n) / engine.rated_torque
+
+    def load_constraint(self, x, sig: dict, limit):
+        """The torque constraint's g (<= 0 met) at state x (SX): L <= ``limit`` written so that it keeps a gradient
+        in the thrust where the PTO is capped. Where the cap is above the limit (L_cap = Q_max(n) / Q_rated - the
+        reserve > limit: above 77 rpm on the trawler) L <= limit is L_req <= limit (``requested_load_ratio``): uncapped
+        they are equal, and capped L = L_cap violates it anyway. Where the cap is at or below the limit (the task's
+        76 rpm floor: L_cap 0.942) L cannot exceed it, and a capped request is the plant's business (the PMS gives
+        the thruster what is spare), so the constraint must not bind: g = min(L_req - limit, K (L_cap - limit)),
+        K = LOAD_CAP_GAIN, which is L_req - limit wherever L_cap is more than (L_req - limit) / K above the limit.
+        Without a PTO-fed thruster: L - limit."""
+        th, engine = self.model.thruster, self.model.engine
+        if th is None or th.supply_source != "pto" or engine is None:
+            return sig["engine_load_ratio"] - limit
+        n = x[self.ix["n"]] if "n" in self.ix else x[self.ix["n_ref"]]
+        cap = engine.torque_limit(self.xp, n) / engine.rated_torque - th.engine_reserve
+        return self.xp.fmin(self.requested_load_ratio(x, sig) - limit, LOAD_CAP_GAIN * (cap - limit))
 
     def engine_demand_ratio(self, x, load):
         """The governor's torque demand over the engine's rating at state x (SX): D / Q_rated, D = k_p (n_ref - n) +

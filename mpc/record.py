@@ -28,7 +28,8 @@ slack_max, slack_constraint (n,)      the largest of ``slack`` and its group (in
 constraint                 (n, 6)     each soft constraint's g (<= 0: met; > 0: by how much it is violated) at the
                                       applied plan, largest over the nodes 1..K, per ``CONSTRAINTS``
 shaft_torque_ratio         (n, K+1)   the plan's predicted propeller torque / Q_rated at its nodes (the first now)
-engine_load_ratio          (n, K+1)   predicted engine load (Q_prop + Q_PTO) / Q_rated: the torque constraint's signal
+engine_load_ratio          (n, K+1)   predicted engine load (Q_prop + Q_PTO) / Q_rated (the torque constraint reads the
+                                      requested load, Prediction.requested_load_ratio: the same unless the PTO is capped)
 thruster_power_ratio       (n, K+1)   predicted thruster power / rated power
 <signal>_max               (n,)       the largest of each of the three over the planned nodes 1..K (node 0 is now)
 cross_track_m              (n, K+1)   the plan's midships y (m, to starboard) in the active leg's track frame

@@ -12,8 +12,9 @@ are defined here, once, against the prediction's names:
     state residuals   cross_track, speed, yaw_rate, rudder, thrust, rpm, heading, thruster_side
     input residuals   rudder_rate, rpm_rate, azimuth_rate, thrust_rate (the last two: the pod's slew and the thrust's
                       change the commanded force makes, mpc.prediction.Prediction.thruster_motion)
-    constraints       torque  L - limit (L = (Q_prop + Q_PTO) / Q_rated, the engine's load with the thruster's
-                      shaft-generator share: ship.overload.engine_load_ratio),  torque_demand  the governor's
+    constraints       torque  L <= limit (L = (Q_prop + Q_PTO) / Q_rated, ship.overload.engine_load_ratio) written
+                      with the thruster's PTO request so that it keeps a gradient in the thrust where the engine's
+                      spare caps the PTO (Prediction.load_constraint),  torque_demand  the governor's
                       torque demand D / Q_rated - limit (Prediction.engine_demand_ratio; the same slack),
                       power  P / P_rated - limit,
                       corridor  +-e - e_max,  heading  +-psi - psi_max   (each <= its slack; CONSTRAINT_SLACK)
@@ -183,7 +184,7 @@ def constraint_expressions(pred: Prediction, x, p, c) -> ca.SX:
     e = gear * gear_e + (1.0 - gear) * x[pred.ix["y"]]
     psi = x[pred.ix["psi"]] - cp["path_course"]
     g = {
-        "torque": sig["engine_load_ratio"] - cp["torque_limit"],
+        "torque": pred.load_constraint(x, sig, cp["torque_limit"]),
         "torque_demand": pred.engine_demand_ratio(x, sig["engine_load_ratio"]) - cp["torque_limit"],
         "power": sig["thruster_power_ratio"] - cp["power_limit"],
         "corridor_starboard": e - cp["corridor_limit"],

@@ -70,11 +70,21 @@ class AzimuthThruster:
         """The power drawn from the supply (W): motor power / efficiency (the motor power without a supply)."""
         return self.motor_power(xp, thrust) * (1.0 / self.supply_efficiency)
 
+    def pto_request(self, xp, thrust, n):
+        """The shaft torque (N m) a PTO supply asks of the engine for the set thrust ``thrust`` (N) at shaft speed ``n``
+        (rev/s): the demand P(T) / (efficiency 2 pi n), at most the PTO's rating; before the engine's spare torque
+        caps it (``pto_share``). Without a PTO: none."""
+        if self.supply_source != "pto":
+            return 0.0 * thrust
+        omega = 2.0 * math.pi * xp.fmax(n, MIN_PTO_SHAFT_RPS)
+        return xp.fmin(self.supply_power(xp, thrust) / omega, self.supply_capacity / (2.0 * math.pi * self.pto_rated_speed))
+
     def pto_share(self, xp, thrust, n, spare):
         """(Q_PTO N m, thrust delivered N) of a PTO supply at the thruster's set thrust ``thrust`` (N), shaft speed ``n``
-        (rev/s) and the engine's spare torque ``spare`` (N m, Q_max(n) - Q_prop - r Q_rated): the demand P(T) / (efficiency 2 pi n),
-        at most the PTO's rating and the spare torque; where it is capped, the thrust the delivered power makes
-        (module docstring). Without a PTO: no torque, the set thrust."""
+        (rev/s) and the engine's spare torque ``spare`` (N m, Q_max(n) - Q_prop - r Q_rated): the request
+        (``pto_request``: the demand P(T) / (efficiency 2 pi n), at most the PTO's rating), at most the spare torque;
+        where it is capped, the thrust the delivered power makes (module docstring). Without a PTO: no torque, the
+        set thrust."""
         if self.supply_source != "pto":
             return 0.0 * thrust, thrust
         omega = 2.0 * math.pi * xp.fmax(n, MIN_PTO_SHAFT_RPS)

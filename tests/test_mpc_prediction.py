@@ -323,3 +323,70 @@ def test_the_governors_demand_keeps_a_way_out_of_the_torque_limiter():
     # D: k_p / Q_rated (the set point held; within 10 %: the governor's conditional integration over the interval
     # sees the set point through the smoothed limiter, measured 5 %)
     assert J[0, i] == pytest.approx(kp / engine.rated_torque, rel=0.1)
+
+
+def test_the_requested_load_keeps_a_way_out_of_the_pto_cap():
+    """Prediction.requested_load_ratio: (Q_prop + Q_PTO request) / Q_rated, the request P(T) / (0.89 x 2 pi n) of the
+    trawler's shaft generator (configs/vessels/trawler.yaml: efficiency 0.89, capacity 1,500 kW). Where the engine
+    spares it, it is the load L to rounding. With 0.9 of the 175 kN asked while the propeller takes most of the engine,
+    the PTO gets only the spare, Q_max(n) - Q_prop - 0.05 Q_rated: L is Q_max / Q_rated - 0.05 = 1.05 at the shaft
+    speeds above 0.85 n_rated (the torque-limit envelope's 1.1) whatever the thrust, so it has no gradient in it,
+    while the request still rises with the thrust."""
+    plant = load_model("trawler")
+    pred = Prediction(plant, PredictionSpec(trawl_model="quasi_static_gear"), xp=casadi_ops)
+    engine, th = plant.engine, plant.thruster
+    x, u, p = pred.symbols()
+    sig = pred.signal_expressions(x, p)
+    f = ca.Function("loads", [x, p], [pred.requested_load_ratio(x, sig), sig["engine_load_ratio"], sig["shaft_torque_ratio"]])
+    jac = ca.Function("load_jacobian", [x, p], [ca.jacobian(ca.vertcat(*f(x, p)[:2]), x)])
+    env = pred.parameters(plant.environment(1)[0])
+    state = plant.initial_state(1.5433, 88 / 60)
+    x0 = pred.from_plant(state[0])
+    n = float(x0[pred.ix["n"]])
+    # 20 kN: the PTO gets its request; 0.9 T_max (about 0.33 Q_rated asked, under the PTO's 0.375): the engine's
+    # spare (about 0.16 Q_rated with the propeller at 0.89) caps it
+    for thrust, capped in ((20e3, False), (0.9 * th.max_thrust, True)):
+        x0[pred.ix["thrust"]] = thrust
+        requested, load, prop = (float(v) for v in f(x0, env))
+        # the demand P(T) / 0.89 over the shaft's 2 pi n, at most the PTO's torque rating (1,500 kW at its rated speed)
+        rating = 1500e3 / (2 * math.pi * th.pto_rated_speed)
+        by_hand = prop + min(th.motor_power(np, thrust) / 0.89 / (2 * math.pi * n), rating) / engine.rated_torque
+        assert requested == pytest.approx(by_hand, rel=1e-12)
+        if not capped:
+            assert requested == pytest.approx(load, abs=1e-12)
+            continue
+        assert n / engine.rated_speed > 0.85  # on the envelope's flat 1.1 Q_rated
+        assert load == pytest.approx(1.1 - 0.05, abs=1e-9) and requested > load + 0.05
+        J = np.asarray(jac(x0, env))
+        i = pred.ix["thrust"]
+        assert J[0, i] > 0 and J[0, i] == pytest.approx(float(ca.Function("d", [x], [ca.jacobian(
+            th.pto_request(casadi_ops, x[i], x[pred.ix["n"]]), x)])(x0)[i]) / engine.rated_torque, rel=1e-9)
+        assert abs(J[1, i]) < 1e-12  # L: no gradient in the thrust through the cap
+
+
+def test_the_load_constraint_is_the_load_limit_with_the_requests_gradient():
+    """Prediction.load_constraint against L <= 0.95 itself: at 88 rpm the cap L_cap = 1.1 - 0.05 = 1.05 is above the
+    limit, so L <= 0.95 holds exactly where L_req <= 0.95 and g = L_req - 0.95 (with the thrust's gradient, capped
+    or not); at 76 rpm the envelope gives Q_max = 0.8 + 0.3 (0.76 - 0.6) / 0.25 = 0.992 Q_rated, L_cap = 0.942 below
+    the limit: L cannot pass 0.95, and g stays negative however much thrust is asked (configs/vessels/trawler.yaml:
+    torque_limit envelope, engine_reserve 0.05, rated 100 rpm)."""
+    plant = load_model("trawler")
+    pred = Prediction(plant, PredictionSpec(trawl_model="quasi_static_gear"), xp=casadi_ops)
+    th = plant.thruster
+    x, u, p = pred.symbols()
+    sig = pred.signal_expressions(x, p)
+    g = pred.load_constraint(x, sig, 0.95)
+    f = ca.Function("constraint", [x, p], [g, pred.requested_load_ratio(x, sig), sig["engine_load_ratio"],
+                                           ca.jacobian(g, x)[pred.ix["thrust"]]])
+    env = pred.parameters(plant.environment(1)[0])
+    for rpm, cap in ((88.0, 1.05), (76.0, 0.8 + 0.3 * 0.16 / 0.25 - 0.05)):
+        x0 = pred.from_plant(plant.initial_state(1.5433, rpm / 60)[0])
+        for thrust in (20e3, 0.6 * th.max_thrust, 0.9 * th.max_thrust):
+            x0[pred.ix["thrust"]] = thrust
+            gv, requested, load, grad = (float(v) for v in f(x0, env))
+            assert load <= cap + 1e-9
+            if cap > 0.95:
+                assert gv == pytest.approx(requested - 0.95, abs=1e-12) and grad > 0
+                assert (gv <= 0) == (load <= 0.95 + 1e-12)
+            else:
+                assert gv < 0 and load < 0.95

@@ -146,7 +146,9 @@ def test_where_the_torque_binds_the_plan_holds_the_limit_within_the_slack(head_b
     assert c.torque and limit == pytest.approx(0.95) and ctl.record(0).layout.torque_limit == limit
     load, slack = rec["engine_load_ratio_max"], rec["slack"][:, SLACKS.index("torque")]
     g = rec["constraint"][:, CONSTRAINTS.index("torque")]
-    np.testing.assert_allclose(g, load - limit, atol=1e-12)  # g = L - limit at the worst planned node
+    # g = L - limit at the worst planned node: written with the PTO's request (Prediction.load_constraint), the same
+    # where the engine spares what the thruster asks, to the smooth min's rounding of the cap (about 2e-7 here)
+    np.testing.assert_allclose(g, load - limit, atol=1e-6)
     # the cold start (IPOPT on the nonlinear problem) plans the load at its limit
     assert PATHS[rec["path"][0]] == "cold_ipopt"
     assert load[0] <= limit + slack[0] + 1e-4 and load[0] >= limit - 1e-4, load[0]
