@@ -265,34 +265,41 @@ class Prediction:
         values = self.bundle.signals(self.full_state(x), p[: len(ENVIRONMENT)])
         return {n: values[self.bundle.signal_names.index(n)] for n in SIGNALS}
 
+    def _pto_fed(self) -> bool:
+        """A thruster on a shaft generator of a rated engine: the load constraint's request form applies."""
+        th = self.model.thruster
+        return th is not None and th.supply_source == "pto" and self.model.engine is not None
+
+    def _shaft_rate(self, x):
+        """The shaft's rate (rev/s) at state x (SX): n, or the set point for an ideal shaft."""
+        return x[self.ix["n"]] if "n" in self.ix else x[self.ix["n_ref"]]
+
     def requested_load_ratio(self, x, sig: dict):
         """The engine load the plan asks for at state x (SX), (Q_prop + Q_PTO request) / Q_rated: the thruster's PTO
-        request before the engine's spare torque caps it (ship.thruster pto_request). It is the load L where the
-        PTO gets what it asks, and more than L where it does not. Constraining L alone had no way out of that cap:
-        once a plan's thrust asks more than the engine spares, the PTO takes all of the spare, L sits at
-        Q_max / Q_rated - the reserve (1.05) with no gradient in the thrust or the rpm, and the torque's slack was a
-        constant 0.1 at the far nodes of 1,858 of the 1,860 samples of a BF 9 haul turn (issue 18). The request keeps
-        the thrust's gradient there. ``sig``: the signal_expressions at x. Without a PTO-fed thruster: L."""
-        th, engine = self.model.thruster, self.model.engine
-        if th is None or th.supply_source != "pto" or engine is None:
+        request before the engine's spare torque caps it (ship.thruster pto_request); the load L where the PTO gets
+        what it asks, more than L where it does not (``load_constraint``). ``sig``: the signal_expressions at x.
+        Without a PTO-fed thruster: L."""
+        if not self._pto_fed():
             return sig["engine_load_ratio"]
-        n = x[self.ix["n"]] if "n" in self.ix else x[self.ix["n_ref"]]
-        return sig["shaft_torque_ratio"] + th.pto_request(self.xp, x[self.ix["thrust"]], n) / engine.rated_torque
+        request = self.model.thruster.pto_request(self.xp, x[self.ix["thrust"]], self._shaft_rate(x))
+        return sig["shaft_torque_ratio"] + request / self.model.engine.rated_torque
 
     def load_constraint(self, x, sig: dict, limit):
         """The torque constraint's g (<= 0 met) at state x (SX): L <= ``limit`` written so that it keeps a gradient
-        in the thrust where the PTO is capped. Where the cap is above the limit (L_cap = Q_max(n) / Q_rated - the
-        reserve > limit: above 77 rpm on the trawler) L <= limit is L_req <= limit (``requested_load_ratio``): uncapped
-        they are equal, and capped L = L_cap violates it anyway. Where the cap is at or below the limit (the task's
-        76 rpm floor: L_cap 0.942) L cannot exceed it, and a capped request is the plant's business (the PMS gives
-        the thruster what is spare), so the constraint must not bind: g = min(L_req - limit, K (L_cap - limit)),
+        in the thrust where the PTO is capped. Constraining L alone had no way out of that cap: once a plan's thrust
+        asks more than the engine spares, the PTO takes all of the spare, L sits at Q_max / Q_rated - the reserve
+        (1.05) with no gradient in the thrust, and the torque's slack was a constant 0.1 at the far nodes of 1,858 of
+        the 1,860 samples of a BF 9 haul turn (issue 18). Where the cap is above the limit (L_cap = Q_max(n) / Q_rated
+        - the reserve > limit: above 77 rpm on the trawler) L <= limit is L_req <= limit (``requested_load_ratio``):
+        uncapped they are equal, and capped L = L_cap violates it anyway. Where the cap is at or below the limit (the
+        task's 76 rpm floor: L_cap 0.942) L cannot exceed it, and a capped request is the plant's business (the PMS
+        gives the thruster what is spare), so the constraint must not bind: g = min(L_req - limit, K (L_cap - limit)),
         K = LOAD_CAP_GAIN, which is L_req - limit wherever L_cap is more than (L_req - limit) / K above the limit.
         Without a PTO-fed thruster: L - limit."""
-        th, engine = self.model.thruster, self.model.engine
-        if th is None or th.supply_source != "pto" or engine is None:
+        if not self._pto_fed():
             return sig["engine_load_ratio"] - limit
-        n = x[self.ix["n"]] if "n" in self.ix else x[self.ix["n_ref"]]
-        cap = engine.torque_limit(self.xp, n) / engine.rated_torque - th.engine_reserve
+        engine = self.model.engine
+        cap = engine.torque_limit(self.xp, self._shaft_rate(x)) / engine.rated_torque - self.model.thruster.engine_reserve
         return self.xp.fmin(self.requested_load_ratio(x, sig) - limit, LOAD_CAP_GAIN * (cap - limit))
 
     def engine_demand_ratio(self, x, load):

@@ -20,6 +20,7 @@ more rudder; the best converged one). Used only where ship.trim finds nothing: t
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from functools import lru_cache
 
@@ -118,10 +119,9 @@ def settle_with_thruster(model: ShipModel, course: np.ndarray, speed: float, env
     if not found.any():
         return trim
     ships, known, z = redo[found], known[found], z[found]
-    state, settled, residual = trim.state.copy(), trim.settled.copy(), trim.residual.copy()
-    drift, speeds, torque, method = trim.drift_deg.copy(), trim.speed.copy(), trim.torque_ratio.copy(), trim.method.copy()
-    state[ships] = assisted_state(model, known, z, env[ships])
-    settled[ships], residual[ships], speeds[ships], torque[ships] = True, residuals[found], speed, loads[found]
-    drift[ships] = np.degrees(wrap_angle(numpy_ops, z[:, 0]))
-    method[ships] = SETTLE_METHODS.index("thruster")
-    return Trim(state, settled, residual, drift, speeds, torque, method)
+    out = {f.name: np.array(getattr(trim, f.name)) for f in dataclasses.fields(Trim)}  # copies
+    out["state"][ships] = assisted_state(model, known, z, env[ships])
+    out["settled"][ships], out["residual"][ships], out["speed"][ships] = True, residuals[found], speed
+    out["torque_ratio"][ships], out["drift_deg"][ships] = loads[found], np.degrees(wrap_angle(numpy_ops, z[:, 0]))
+    out["method"][ships] = SETTLE_METHODS.index("thruster")
+    return Trim(**out)
