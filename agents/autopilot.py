@@ -136,6 +136,14 @@ class Autopilot(Controller):
             self.gear_guide.reset(self.n)
         self.engaging = np.ones(self.n, dtype=bool)  # the next act is the episode's first: engage bumplessly
 
+    def reset_ships(self, ships: np.ndarray) -> None:
+        ships = self._check_ships(ships)
+        self.guidance.reset_ships(ships)
+        self.heading_int[ships], self.speed_int[ships] = 0.0, 0.0
+        if self.gear_guide is not None:
+            self.gear_guide.reset_ships(ships)
+        self.engaging[ships] = True
+
     def act(self, obs: np.ndarray, info: Mapping[str, np.ndarray]) -> np.ndarray:
         ctx = self.context
         m = ctx.decode(self._check_obs(obs))

@@ -164,6 +164,20 @@ class Controller(ABC):
         ignored from now until the next ``reset`` (the vector env goes on stepping them). A controller may stop its
         work for them, and its ``diagnostics`` then count the episodes alone; default: nothing."""
 
+    def reset_ships(self, ships: np.ndarray) -> None:
+        """New episodes for the ``ships`` (bool (n,)) alone, the others going on (a vector env that resets each ship
+        as its episode ends, as SB3's does); their next ``act`` is as a fresh controller's first. Controllers that can
+        serve as a residual policy's base (agents.residual) implement it; default: refused."""
+        raise NotImplementedError(f"{self.name} cannot start single ships' episodes (reset_ships); it restarts all "
+                                  "its ships at once with reset(n)")
+
+    def _check_ships(self, ships: np.ndarray) -> np.ndarray:
+        """``ships`` as a bool (n,) mask; a wrong shape is an error naming the controller."""
+        mask = np.asarray(ships, dtype=bool)
+        if mask.shape != (self.n,):
+            raise ValueError(f"{self.name}: expected a bool mask of shape ({self.n},) after reset({self.n}), got {mask.shape}")
+        return mask
+
     def _check_reset(self, n: int, seeds: Optional[Sequence[Optional[int]]]) -> None:
         """Validate reset's arguments and remember n (helper for subclasses)."""
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:

@@ -254,6 +254,11 @@ class LegTracker:
         self._e = np.zeros(n)
         self.changed = np.zeros(n, dtype=bool)  # the last update moved the ship onto a new leg
 
+    def reset_ships(self, ships: np.ndarray) -> None:
+        """New episodes for the ``ships`` (bool (n,)) alone: their rows as after ``reset``."""
+        self.leg[ships], self.along[ships], self._e[ships], self.changed[ships] = 0, 0.0, 0.0, False
+        self._to_go[ships], self._sog[ships] = np.nan, np.nan
+
     def update(self, decoded: Mapping[str, np.ndarray]) -> None:
         """Advance legs and along-track positions by one control interval (call once per ``act``)."""
         to_go, sog = decoded["waypoint_distance"], decoded["sog_along_track"]
@@ -432,6 +437,17 @@ class GearGuide:
         self.built = np.zeros((n, 3))  # the current (north, east) and distance each ship's path was built for
         self.engaging = np.ones(n, dtype=bool)
         self.last_state: Optional[GuideState] = None
+
+    def reset_ships(self, ships: np.ndarray) -> None:
+        """New episodes for the ``ships`` (bool (n,)) alone: their rows as after ``reset`` (the path rebuilt and
+        the feedback engaged afresh at their next update)."""
+        self.legs.reset_ships(ships)
+        for a in (self.delta, self.rate, self.last, self.current, self.distance, self.age, self.built):
+            a[ships] = 0.0
+        self.gear_leg[ships], self.hint[ships], self.gear_hint[ships] = 0, 0, 0
+        for i in np.flatnonzero(ships):
+            self._paths[i] = self._gear_paths[i] = None
+        self._unbuilt[ships], self.engaging[ships] = True, True
 
     @property
     def paths(self) -> tuple[Optional[Polyline], ...]:

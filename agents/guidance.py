@@ -71,6 +71,10 @@ class LOSGuidance:
         self.crab = np.zeros(n)
         self.started = np.zeros(n, dtype=bool)  # the crab filter starts from its first measurement
 
+    def reset_ships(self, ships: np.ndarray) -> None:
+        """New episodes for the ``ships`` (bool (n,)) alone: their rows as after ``reset``."""
+        self.e_int[ships], self.crab[ships], self.started[ships] = 0.0, 0.0, False
+
     def references(self, m: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         """Desired heading (rad, relative to the segment course) and the errors it used, from decoded observations ``m``
         (cross_track, heading_error, sog_along_track, sog_cross_track, waypoint_distance, next_turn; SI)."""

@@ -40,6 +40,7 @@ from pydantic import Field
 from ship.configbase import CONFIG_ROOT, ConfigError, Frozen, parse_mapping
 
 from .base import Controller, ControllerContext
+from .residual import ResidualBase, ResidualSpec
 from .shield import DEFAULT_VESSEL, RpmShield, shield_model
 
 PROJECT_ROOT = CONFIG_ROOT.parent
@@ -86,8 +87,9 @@ class SB3Policy(Controller):
         self.folder = folder
         self.train_config = yaml.safe_load((folder / "config.yaml").read_text())
         self._check_spaces(json.loads((folder / "spaces.json").read_text()), folder / "spaces.json")
-        # before the model: a bad shield vessel fails fast
+        # before the model: a bad shield vessel or residual base fails fast
         self.shield = policy_shield(self.params.shield, self.train_config, context, source)
+        self.residual = policy_residual(self.train_config, context, str(folder / "config.yaml"))
         import torch as th
 
         th.set_num_threads(self.params.torch_threads)
@@ -114,20 +116,36 @@ class SB3Policy(Controller):
 
     def _check_model_spaces(self, path: Path) -> None:
         obs, act = self.model.observation_space.shape, self.model.action_space.shape
-        if obs != (self.columns.size,) or act != (self.context.act_dim,):
+        width = self.columns.size + (self.context.act_dim if self.residual is not None else 0)
+        if obs != (width,) or act != (self.context.act_dim,):
             raise ConfigError(f"{path}: the model's observation/action shapes {obs}/{act} differ from its spaces.json's "
-                              f"({self.columns.size},)/({self.context.act_dim},)")
+                              f"({width},)/({self.context.act_dim},)")
 
     def reset(self, n: int, seeds: Optional[Sequence[Optional[int]]] = None) -> None:
         self._check_reset(n, seeds)
         self.projections = self.decisions = 0
+        if self.residual is not None:
+            self.residual.reset(n, seeds)
+
+    def reset_ships(self, ships: np.ndarray) -> None:
+        if self.residual is not None:
+            self.residual.reset_ships(self._check_ships(ships))
+
+    def end_episodes(self, ended: np.ndarray) -> None:
+        if self.residual is not None:
+            self.residual.end_episodes(ended)
 
     def act(self, obs: np.ndarray, info: Mapping[str, np.ndarray]) -> np.ndarray:
         raw = self._check_obs(obs).astype(np.float32)
         t0 = time.perf_counter()
         own = raw[:, self.columns]
+        if self.residual is not None:
+            base = self.residual.act(raw, info)
+            own = ResidualBase.observe(own, base)
         actions, _ = self.model.predict(self.normalizer.normalize_obs(own), deterministic=self.params.deterministic)
         actions = np.clip(np.asarray(actions, dtype=np.float32), -1.0, 1.0)
+        if self.residual is not None:
+            actions = self.residual.combine(base, actions)
         if self.shield is not None:
             projection = self.shield.project_obs(actions, raw, self.context.scales)
             actions = projection.actions
@@ -155,6 +173,17 @@ def policy_shield(override: Optional[ShieldOverride], train_config: Any, context
         return None
     model = shield_model(shield.vessel, context.model, source, "params.shield.vessel")
     return RpmShield.from_scales(model, context.scales, shield.margin)
+
+
+def policy_residual(train_config: Any, context: ControllerContext, source: str = "<dict>") -> Optional[ResidualBase]:
+    """The base controller of a residual policy (its training config's ``policy.residual``), built for ``context``;
+    None for a policy whose action is the env's."""
+    policy = train_config.get("policy", {}) if isinstance(train_config, dict) else {}
+    spec = (policy or {}).get("residual")
+    if spec is None:
+        return None
+    return ResidualBase(parse_mapping(ResidualSpec, spec, f"{source}: key 'policy.residual'", "residual policy"), context,
+                        source)
 
 
 def _algorithm(train_config: Any, path: Path):

@@ -71,6 +71,7 @@ class TrackKeepingSB3VecEnv(VecEnv):
         n = self.venv.num_envs
         self._return, self._length, self._cost = np.zeros(n), np.zeros(n, dtype=np.int64), np.zeros(n)
         self._beaufort = np.zeros(n, dtype=np.int64)
+        self.last_info: Optional[dict[str, Any]] = None
         super().__init__(n, self.venv.single_observation_space, self.venv.single_action_space)
         self.metadata["render_fps"] = self.venv.metadata["render_fps"]  # VecVideoRecorder's frame rate
 
@@ -97,6 +98,7 @@ class TrackKeepingSB3VecEnv(VecEnv):
             raise RuntimeError("step_wait() called without step_async()")
         obs, reward, terminated, truncated, info = self.venv.step(self._actions)
         self._actions = None
+        self.last_info = info  # the vector env's step info (arrays), for wrappers that read instruments
         dones = terminated | truncated
         self._return += reward
         self._length += 1

@@ -35,6 +35,7 @@ from envs.config import EnvConfig
 from ship.configbase import ConfigError
 
 from .episodes import FIELDS, summarise
+from ..residual import ResidualSpec
 from .evaluation import better, validate_parts
 from .wrappers import EpisodeMonitor, ShieldVecEnv
 
@@ -193,8 +194,9 @@ class ValidationCallback(Periodic):
 
     def __init__(self, parts: Sequence[tuple[str, EnvConfig, list[int]]], every_steps: int, path: Path, best_dir: Path,
                  normalizer: Any, shield_margin: Optional[float], cost_limit: Optional[float], settle_s: float,
-                 save: Callable[[Path], None], carry: Carry = FRESH) -> None:
+                 save: Callable[[Path], None], carry: Carry = FRESH, residual: Optional[ResidualSpec] = None) -> None:
         super().__init__(every_steps)
+        self.residual = residual
         self.parts = [(name, config, list(seeds)) for name, config, seeds in parts]
         self.rows, self.best_dir = CsvRows(path, EVAL_COLUMNS, carry.append), Path(best_dir)
         self.normalizer, self.shield_margin, self.cost_limit, self.settle_s = normalizer, shield_margin, cost_limit, settle_s
@@ -217,7 +219,7 @@ class ValidationCallback(Periodic):
 
     def evaluate(self) -> dict[str, float]:
         norm = self.normalizer.normalize_obs if self.normalizer is not None else None
-        result = validate_parts(self._predict, self.parts, norm, self.shield_margin, self.settle_s)
+        result = validate_parts(self._predict, self.parts, norm, self.shield_margin, self.settle_s, self.residual)
         result["timesteps"] = float(self.num_timesteps)
         is_best = better(result, self.best, self.cost_limit)
         if is_best:

@@ -39,6 +39,7 @@ from typing import Annotated, Any, Literal, Optional, Union
 
 from pydantic import Field, field_validator, model_validator
 
+from ..residual import ResidualSpec
 from envs.config import DEFAULT_CONFIG, EnvConfig, load_env_config
 from envs.vector import check_configs
 from ship.configbase import ConfigError, Frozen, parse_mapping, read_yaml, resolve_config_path
@@ -83,12 +84,14 @@ class EnvSource(Frozen):
 class PolicySpec(Frozen):
     """Network: hidden layer sizes (shared shape for actor and critics), activation, initial log std (PPO);
     mirror_symmetric (PPO only): the policy port-starboard equivariant by construction and the observation
-    statistics symmetric (agents.training.symmetric)."""
+    statistics symmetric (agents.training.symmetric); residual: the policy's action a correction to a scripted
+    controller's (agents.residual), null: the action itself."""
 
     net_arch: list[Count] = Field(default_factory=lambda: [64, 64], min_length=1)
     activation: Literal["tanh", "relu"] = "tanh"
     log_std_init: float = 0.0
     mirror_symmetric: bool = False
+    residual: Optional[ResidualSpec] = None
 
 
 class NormalizeSpec(Frozen):

@@ -14,6 +14,8 @@ import numpy as np
 from envs.config import EnvConfig
 from envs.vector import TrackKeepingVectorEnv
 
+from ..base import ControllerContext, instrument_info, reset_instruments
+from ..residual import ResidualBase, ResidualSpec
 from ..shield import ENV, RpmShield, shield_model
 from .episodes import EpisodeStats, summarise
 
@@ -21,33 +23,47 @@ Predict = Callable[[np.ndarray], np.ndarray]  # normalised observations (N, obs_
 
 
 def rollout(predict: Predict, config: EnvConfig, seeds: list[int], normalize: Optional[Callable] = None,
-            shield_margin: Optional[float] = None, settle_s: float = 60.0) -> dict[str, np.ndarray]:
+            shield_margin: Optional[float] = None, settle_s: float = 60.0,
+            residual: Optional[ResidualSpec] = None) -> dict[str, np.ndarray]:
     """One episode per seed (ship i: TrackKeepingEnv().reset(seed=seeds[i])); per-episode statistics (episodes.FIELDS).
-    With ``shield_margin`` the rpm shield of training (agents.training.wrappers.ShieldVecEnv: the env's own vessel)."""
-    return rollout_parts(predict, [(config, seeds)], normalize, shield_margin, settle_s)[0]
+    With ``shield_margin`` the rpm shield of training (agents.training.wrappers.ShieldVecEnv: the env's own vessel);
+    with ``residual`` the policy's action is a correction to that base controller's (agents.residual)."""
+    return rollout_parts(predict, [(config, seeds)], normalize, shield_margin, settle_s, residual)[0]
 
 
 def rollout_parts(predict: Predict, parts: Sequence[tuple[EnvConfig, list[int]]], normalize: Optional[Callable] = None,
-                  shield_margin: Optional[float] = None, settle_s: float = 60.0) -> list[dict[str, np.ndarray]]:
+                  shield_margin: Optional[float] = None, settle_s: float = 60.0,
+                  residual: Optional[ResidualSpec] = None) -> list[dict[str, np.ndarray]]:
     """``rollout`` of each (config, seeds) part, stepped together: one vector env per part, one ``predict`` a step for
-    the ships of every part still running (a training mixture's validation), each part shielded with its own vessel."""
+    the ships of every part still running (a training mixture's validation), each part shielded with its own vessel
+    and, for a residual policy, with its own base controller."""
     envs = [TrackKeepingVectorEnv(len(seeds), config) for config, seeds in parts]
     shields = [RpmShield.from_scales(shield_model(ENV, env.core.model), env.core.scales, shield_margin)
                if shield_margin is not None else None for env in envs]
+    bases = [ResidualBase(residual, ControllerContext.from_env(env)) if residual is not None else None for env in envs]
     obs = [env.reset(seed=list(seeds))[0] for env, (_, seeds) in zip(envs, parts)]
+    instruments = [reset_instruments(env) for env in envs]
+    for env, base in zip(envs, bases):
+        if base is not None:
+            base.reset(env.num_envs)
     stats = [EpisodeStats(env.num_envs, settle_s, env.core.dt) for env in envs]
     active = [np.ones(env.num_envs, dtype=bool) for env in envs]
     collected: list[list[tuple[np.ndarray, dict[str, np.ndarray]]]] = [[] for _ in envs]
     while any(a.any() for a in active):
         running = [k for k, a in enumerate(active) if a.any()]
-        batch = np.concatenate([obs[k] for k in running])
+        base_actions = {k: bases[k].act(obs[k], instruments[k]) for k in running if bases[k] is not None}
+        batch = np.concatenate([ResidualBase.observe(obs[k], base_actions[k]) if k in base_actions else obs[k]
+                                for k in running])
         actions = predict(normalize(batch) if normalize is not None else batch)
         bounds = np.cumsum([0, *(envs[k].num_envs for k in running)])
         for k, lo, hi in zip(running, bounds[:-1], bounds[1:]):
             env, act = envs[k], actions[lo:hi]
+            if k in base_actions:
+                act = bases[k].combine(base_actions[k], act)
             if shields[k] is not None:
                 act = shields[k].project_obs(act, obs[k], env.core.scales).actions
             obs[k], reward, terminated, truncated, info = env.step(np.clip(act, -1.0, 1.0))
+            instruments[k] = instrument_info(info)
             on = active[k]
             stats[k].step(reward[on], info["cost"][on], info["cross_track_m"][on], on)
             ended = on & (terminated | truncated)
@@ -69,17 +85,19 @@ def rollout_parts(predict: Predict, parts: Sequence[tuple[EnvConfig, list[int]]]
 
 
 def validate(predict: Predict, config: EnvConfig, seeds: list[int], normalize: Optional[Callable] = None,
-             shield_margin: Optional[float] = None, settle_s: float = 60.0) -> dict[str, float]:
+             shield_margin: Optional[float] = None, settle_s: float = 60.0,
+             residual: Optional[ResidualSpec] = None) -> dict[str, float]:
     """Means over the validation episodes (summarise of ``rollout``)."""
-    return summarise([rollout(predict, config, seeds, normalize, shield_margin, settle_s)])
+    return summarise([rollout(predict, config, seeds, normalize, shield_margin, settle_s, residual)])
 
 
 def validate_parts(predict: Predict, parts: Sequence[tuple[str, EnvConfig, list[int]]],
                    normalize: Optional[Callable] = None, shield_margin: Optional[float] = None,
-                   settle_s: float = 60.0) -> dict[str, Any]:
+                   settle_s: float = 60.0, residual: Optional[ResidualSpec] = None) -> dict[str, Any]:
     """Means over the validation episodes of every (name, config, seeds) part, as ``validate``; with more than one
     part also ``by_env``: each part's own means, by its name."""
-    runs = rollout_parts(predict, [(config, seeds) for _, config, seeds in parts], normalize, shield_margin, settle_s)
+    runs = rollout_parts(predict, [(config, seeds) for _, config, seeds in parts], normalize, shield_margin, settle_s,
+                         residual)
     result: dict[str, Any] = summarise(runs)
     if len(parts) > 1:
         result["by_env"] = {name: summarise([run]) for (name, _, _), run in zip(parts, runs)}

@@ -18,7 +18,8 @@ Run folder (``out``):
                        run: a resume copies the events up to its checkpoint into its own file)
 
 The env stack: TrackKeepingSB3VecEnv (n_envs ships), or for an ``env.mixture`` one per entry side by side in a
-MixtureVecEnv (envs.mixture) -> ShieldVecEnv (if the shield is on) -> EpisodeMonitor -> VecNormalize (observations
+MixtureVecEnv (envs.mixture) -> ShieldVecEnv (if the shield is on) -> ResidualVecEnv (if ``policy.residual``) ->
+EpisodeMonitor -> VecNormalize (observations
 and reward; the cost is read from the infos, never normalised). A mixture's validation runs each entry on its share of
 the validation seeds (agents.training.config.validation_seeds).
 
@@ -67,7 +68,8 @@ from .runfolder import (MODEL_FILE, NORMALIZER_FILE, REPLAY_FILE, RESUME_OVERRID
                         check_new_run_folder, copy_best, find_resume_point, remaining_steps, restore_files,
                         write_checkpoint, write_config)
 from .user_callbacks import build_user_callbacks
-from .wrappers import MONITOR_FILE, EpisodeMonitor, MonitorCsv, ShieldVecEnv, adapters
+from .wrappers import MONITOR_FILE, EpisodeMonitor, MonitorCsv, ResidualVecEnv, ShieldVecEnv, adapters
+from ..residual import base_names, mirror_signs
 
 AnyConfig = Union[PPOConfig, SACConfig, TD3Config]
 ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU}
@@ -102,15 +104,27 @@ def build_env(cfg: AnyConfig, n_envs: Optional[int] = None, normalizer: Optional
     vecnormalize.pkl whose statistics go on (a resumed run) instead of fresh ones."""
     base = build_base(cfg, n_envs)
     shield = ShieldVecEnv(base, cfg.shield.margin) if cfg.shield.enabled else None
-    monitor = EpisodeMonitor(shield if shield is not None else base, cfg.evaluation.settle_s)
+    below = shield if shield is not None else base
+    if cfg.policy.residual is not None:
+        below = ResidualVecEnv(below, cfg.policy.residual)
+    monitor = EpisodeMonitor(below, cfg.evaluation.settle_s)
     if normalizer is not None:
         return VecNormalize.load(str(normalizer), monitor), monitor, shield
     gamma = cfg.hyperparameters.gamma
     norm = VecNormalize(monitor, norm_obs=cfg.normalize.observations, norm_reward=cfg.normalize.rewards,
                         clip_obs=cfg.normalize.clip_obs, clip_reward=cfg.normalize.clip_reward, gamma=gamma)
     if cfg.policy.mirror_symmetric:
-        norm.obs_rms = MirroredRunningMeanStd(observations.MIRROR)
+        norm.obs_rms = MirroredRunningMeanStd(observation_mirror(cfg))
     return norm, monitor, shield
+
+
+def observation_mirror(cfg: AnyConfig) -> tuple[float, ...]:
+    """The sign of each of the policy's observation columns in the mirror image: the env's (envs.observations.MIRROR),
+    and a residual policy's base actions as actions mirror."""
+    signs = tuple(observations.MIRROR)
+    if cfg.policy.residual is not None:
+        signs += mirror_signs(action_names(env_config(cfg).actions))
+    return signs
 
 
 def build_model(cfg: AnyConfig, env, tensorboard_log: Optional[str] = None) -> BaseAlgorithm:
@@ -124,7 +138,7 @@ def build_model(cfg: AnyConfig, env, tensorboard_log: Optional[str] = None) -> B
         policy: Any = "MlpPolicy"
         if cfg.policy.mirror_symmetric:
             policy = MirrorSymmetricPolicy
-            policy_kwargs.update(obs_mirror=list(observations.MIRROR),
+            policy_kwargs.update(obs_mirror=list(observation_mirror(cfg)),
                                  act_mirror=list(action_mirror(action_names(env_config(cfg).actions))))
         kwargs = dict(policy_kwargs=policy_kwargs, **hp, **common)
         if cfg.constraint is not None:
@@ -171,6 +185,8 @@ def write_run_header(out: Path, cfg: AnyConfig, command: str, env_cfg: EnvConfig
     spaces = {"observation_names": list(observations.NAMES), "action_names": list(act_names),
               "observation_clip": env_cfg.observation.clip, "env_config": env_cfg.name,
               "task": env_cfg.task.model_dump(mode="json")}
+    if cfg.policy.residual is not None:  # the policy's observation: observation_names, then these
+        spaces["residual"] = dict(cfg.policy.residual.model_dump(mode="json"), base_names=list(base_names(act_names)))
     if mixture is not None:
         spaces["env_config"] = "mixture"
         spaces["mixture"] = [{"env_config": p.name, "ships": p.ships} for p in mixture]
@@ -329,7 +345,7 @@ def train_run(cfg: AnyConfig, out: Union[str, Path], command: Optional[str] = No
     validation = ValidationCallback([(p.name, p.config, seeds) for p, seeds in zip(parts, validation_seeds(cfg))],
                                     ev.every_steps, out / "eval.csv", out / "best", env,
                                     cfg.shield.margin if cfg.shield.enabled else None, limit, ev.settle_s,
-                                    lambda folder: save_policy(model, env, folder), carry)
+                                    lambda folder: save_policy(model, env, folder), carry, cfg.policy.residual)
     replay = isinstance(model, OffPolicyAlgorithm) and cfg.checkpoint.replay_buffer
 
     def state(stopped_by: Optional[str] = None) -> dict[str, Any]:

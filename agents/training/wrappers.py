@@ -1,7 +1,8 @@
-"""VecEnv wrappers between the SB3 adapter (envs.sb3) and VecNormalize: the rpm shield and the episode monitor.
+"""VecEnv wrappers between the SB3 adapter (envs.sb3) and VecNormalize: the rpm shield, the residual policy's base
+controller and the episode monitor.
 
     base = TrackKeepingSB3VecEnv(64, config)      # N ships in one batched env, or a mixture of several (envs.mixture)
-    env = EpisodeMonitor(ShieldVecEnv(base, margin=0.05), settle_s=60)
+    env = EpisodeMonitor(ResidualVecEnv(ShieldVecEnv(base, margin=0.05), spec), settle_s=60)
     env = VecNormalize(env)                        # normalises obs and reward, never the cost
 
 On a mixture (envs.mixture.MixtureVecEnv) each part's ships are shielded with that part's own vessel and action
@@ -21,10 +22,14 @@ import numpy as np
 from stable_baselines3.common.monitor import ResultsWriter
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
+from gymnasium import spaces
+
 from envs.mixture import MixtureVecEnv
 from envs.sb3 import TrackKeepingSB3VecEnv
 from ship.configbase import ConfigError
 
+from ..base import ControllerContext, instrument_info, reset_instruments
+from ..residual import ResidualBase, ResidualSpec
 from ..shield import ENV, Projection, RpmShield, shield_model
 from .episodes import EpisodeStats
 
@@ -108,6 +113,60 @@ class ShieldVecEnv(VecEnvWrapper):
             info["shield_feasible_rpm"] = float(feasible[i])
         self._obs = obs
         return obs, rewards, dones, infos
+
+
+class ResidualVecEnv(VecEnvWrapper):
+    """The residual policy's environment (agents.residual): the policy's action is a correction to the base
+    controller's, and its observation has the base actions appended.
+
+    Each part of a mixture has its own base controller, built for that part's track and vessel. A ship whose episode
+    ends is restarted in its base controller (``reset_ships``) and its next base action is computed on the new
+    episode's first observation with the instruments of the ship at rest. ``infos[i]["terminal_observation"]``
+    (what SB3 bootstraps a cut episode's value from) gains the base action the ship last took, since the base is
+    not asked again for an episode that has ended. Put it above the shield, which then projects the summed action.
+    """
+
+    def __init__(self, venv: VecEnv, spec: ResidualSpec, source: str = "<training config>") -> None:
+        self.parts = [(ships, adapter, ResidualBase(spec, ControllerContext.from_env(adapter.venv), source))
+                      for ships, adapter in adapters(venv)]
+        act_dim = venv.action_space.shape[0]
+        box = venv.observation_space
+        space = spaces.Box(np.concatenate([box.low, -np.ones(act_dim, np.float32)]),
+                           np.concatenate([box.high, np.ones(act_dim, np.float32)]), dtype=np.float32)
+        super().__init__(venv, observation_space=space)
+        self._base: Optional[np.ndarray] = None
+
+    def reset(self) -> np.ndarray:
+        obs = self.venv.reset()
+        for ships, adapter, base in self.parts:
+            base.reset(adapter.num_envs)
+        self._base = np.concatenate([base.act(obs[ships], reset_instruments(adapter.venv))
+                                     for ships, adapter, base in self.parts])
+        return ResidualBase.observe(obs, self._base)
+
+    def step_async(self, actions: np.ndarray) -> None:
+        if self._base is None:
+            raise RuntimeError("ResidualVecEnv: step before reset")
+        self.venv.step_async(self.parts[0][2].combine(self._base, actions))
+
+    def step_wait(self):
+        obs, rewards, dones, infos = self.venv.step_wait()
+        last, pieces = self._base, []
+        for ships, adapter, base in self.parts:
+            instruments = instrument_info(adapter.last_info)
+            ended = np.asarray(dones[ships], dtype=bool)
+            if ended.any():
+                rows = np.flatnonzero(ended)
+                rest = instrument_info(adapter.venv.core.rest_info(rows))
+                instruments = {key: column.copy() for key, column in instruments.items()}  # not the adapter's arrays
+                for key, column in instruments.items():
+                    column[rows] = rest[key]
+                base.reset_ships(ended)
+            pieces.append(base.act(obs[ships], instruments))
+        self._base = np.concatenate(pieces)
+        for i in np.flatnonzero(dones):
+            infos[i]["terminal_observation"] = ResidualBase.observe(infos[i]["terminal_observation"][None], last[i:i + 1])[0]
+        return ResidualBase.observe(obs, self._base), rewards, dones, infos
 
 
 MONITOR_FILE = "monitor.csv"

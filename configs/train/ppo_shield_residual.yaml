@@ -1,0 +1,52 @@
+# PPO behind the rpm shield as a residual policy on the autopilot (agents.residual), on ppo_lagrangian_haul's task
+# distribution (issue 19): ppo_lagrangian_residual's policy and task, with the shield (margin 5 %) in place of the
+# Lagrangian: the rpm command, the autopilot's plus the correction, never above the torque-feasible rpm.
+# python train.py --config ppo_shield_residual --out runs/ppo_shield_residual
+algorithm: ppo
+description: PPO behind the rpm shield (margin 5 %), residual on the autopilot, on the haul mixture
+# Every entry takes the reward shaping and the BF weights of ppo_lagrangian.yaml (the anchor below; the comments
+# there say why), BF 6-9 drawn per episode, wind from U[0, 360) deg and the waves +-30 deg off it, the current from
+# U[0, 360): weather from port and from starboard alike on every track (envs/weather.py, configs/envs/*.yaml).
+# The ships: 16 + 8 on straight lines, 8 + 8 on the variants, 4 + 4 in haul turns (2,800 s episodes against 700-2,000 s
+# on the straight line: the turns' share of the env-steps is their share of the ships), 8 + 8 on the dog-legs.
+env:
+  mixture:
+    - config: trackkeeping                   # the 1,500 m line on 000, the nominal trawler (500 m of warp, 40 t)
+      overrides: &shaping
+        reward: {cross_track_scale_m: 30, weights: {corridor_exit: 300, finish: 50}}
+        weather: {weights: [1, 1, 2, 2]}
+      ships: 16
+    - config: trackkeeping                   # a longer haul on another course: 2,500 m on 090
+      overrides: {<<: *shaping, name: trackkeeping_long_haul_090, track: {kind: straight, length_m: 2500, course_deg: 90}}
+      ships: 8
+    - config: trackkeeping                   # gear randomisation: 48 t pull at 3 kn and 10 t more gear mass
+      overrides: {<<: *shaping, name: trackkeeping_heavy_gear, vessel: trawler_heavy_gear}
+      ships: 8
+    - config: trackkeeping                   # rudder randomisation: the MMG 2015 rudder model instead of Inoue 1981
+      overrides: {<<: *shaping, name: trackkeeping_mmg_rudder, vessel: trawler_mmg_rudder}
+      ships: 8
+    - config: trackkeeping_haul_turn         # 600 m, the 180 deg turn of 1,000 m radius to starboard, 600 m back
+      overrides: *shaping
+      ships: 4
+    - config: trackkeeping_haul_turn         # the same to port
+      overrides: {<<: *shaping, name: trackkeeping_haul_turn_port,
+                  track: {kind: haul_turn, leg_m: 600, spacing_m: 2000, turn: port, arc_segments: 36}}
+      ships: 4
+    - config: trackkeeping_dogleg_port       # 900 m, 60 deg to port, 700 m
+      overrides: *shaping
+      ships: 8
+    - config: trackkeeping_dogleg_starboard  # 900 m, 60 deg to starboard, 700 m
+      overrides: *shaping
+      ships: 8
+# n_envs: the entries' ships, 64 (the default for a mixture; a different value is refused)
+timesteps: 10000000
+seed: 0
+torch_threads: 1
+policy: {net_arch: [64, 64], activation: tanh, log_std_init: -1.0, mirror_symmetric: true,
+         residual: {controller: autopilot, scale: 0.5}}
+hyperparameters: {learning_rate: 3.0e-4, n_steps: 256, batch_size: 4096, n_epochs: 10, gamma: 0.998, gae_lambda: 0.95,
+                  clip_range: 0.2, ent_coef: 0.0, vf_coef: 0.5, max_grad_norm: 0.5}
+normalize: {observations: true, rewards: true}
+shield: {enabled: true, margin: 0.05}
+# 40 validation episodes (seeds 900000-900039), each entry its share by ships: 9, 5, 5, 5, 3, 3, 5, 5
+evaluation: {episodes: 40, first_seed: 900000, every_steps: 1000000, settle_s: 60}
