@@ -34,7 +34,18 @@ def test_there_is_a_suite_per_condition_of_issue_11():
         assert parse_train_config(read_yaml(path), str(path)).env.config == "trackkeeping"  # the straight line
     for name in available("train"):
         cfg = load_train_config(name)
-        assert cfg.env.config == "trackkeeping" or name == "ppo_lagrangian_haul" and cfg.env.mixture is not None
+        assert cfg.env.config == "trackkeeping" or name in ON_THE_MIXTURE and cfg.env.mixture is not None
+
+
+ON_THE_MIXTURE = ("ppo_lagrangian_haul", "ppo_lagrangian_residual", "ppo_shield_residual")  # the task distribution
+
+
+@pytest.mark.parametrize("name", ON_THE_MIXTURE[1:])
+def test_the_residual_configs_train_on_the_haul_mixture_itself(name):
+    def entries(config: str) -> list[tuple]:
+        return [(p.name, p.ships, p.config.vessel_source(), p.config.track) for p in env_parts(load_train_config(config))]
+
+    assert entries(name) == entries("ppo_lagrangian_haul")
 
 
 @pytest.mark.parametrize("path", SUITES, ids=lambda p: p.stem)
@@ -68,7 +79,7 @@ def test_the_conditions_are_outside_the_training_distribution():
 
 
 HELD_OUT = ("long_warp", "cubic_hull", "fouled_propeller")  # vessels no shipped training config uses (and the current)
-TRAINED_BY_THE_MIXTURE = ("haul_turn", "heavy_gear", "mmg_rudder")  # ppo_lagrangian_haul's training conditions
+TRAINED_BY_THE_MIXTURE = ("haul_turn", "heavy_gear", "mmg_rudder")  # the haul mixture's training conditions
 
 
 def current_ms(scenario: str) -> float:
@@ -96,4 +107,4 @@ def test_the_held_out_conditions_stay_outside_every_training_config(name):
     assert current == 0.75 < strong == 1.0, name
     inside = {c for c in TRAINED_BY_THE_MIXTURE if vessels(by[c]) <= trained_vessels
               and by[c].env_config.track.kind in tracks}
-    assert inside == (set(TRAINED_BY_THE_MIXTURE) if name == "ppo_lagrangian_haul" else set()), name
+    assert inside == (set(TRAINED_BY_THE_MIXTURE) if name in ON_THE_MIXTURE else set()), name

@@ -166,3 +166,19 @@ def test_the_training_cli_parses_both_backends():
 
     for backend in ("local", "ray"):
         assert build_parser().parse_args(["--config", "ppo", "--backend", backend]).backend == backend
+
+
+def test_the_training_bench_times_a_config_with_overrides(capsys):
+    """agents.training.bench with --set: the overridden config is the one timed (its ships and rollout), the
+    overrides are reported beside the figure; a malformed --set is refused naming the argument."""
+    from agents.training import bench
+
+    code = bench.main(["--configs", "ppo", "--rollouts", "1", "--json", "--set", "n_envs=4", "--set", "hyperparameters.n_steps=16",
+                       "--set", "hyperparameters.batch_size=64", "--set", "hyperparameters.n_epochs=1"])
+    out = json.loads(capsys.readouterr().out)
+    details = out["details"]["ppo"]
+    assert code == 0 and details["n_envs"] == 4 and details["timed_steps"] == 4 * 16
+    assert details["overrides"] == {"n_envs": 4, "hyperparameters": {"n_steps": 16, "batch_size": 64, "n_epochs": 1}}
+    assert out["ppo_steps_per_s"] == details["steps_per_s"] > 0
+    assert bench.main(["--configs", "ppo", "--set", "n_envs"]) != 0
+    assert "argument --set: expected key=value" in capsys.readouterr().err
