@@ -174,8 +174,11 @@ def is_learned(name: str) -> bool:
 
 # The main job's comparison (issue 10 and 11): the autopilot a trawler has today, the MPC with and without the
 # shaft constraint, and the shipped learned policies with and without it. The scripted variants (zero,
-# autopilot_rudder_only, autopilot_sloppy) serve the reward-ordering check and are named explicitly.
-MAIN_COMPARISON = ("autopilot", "mpc", "mpc_unconstrained", "ppo", "ppo_lagrangian", "ppo_shield", "sac")
+# autopilot_rudder_only, autopilot_sloppy) serve the reward-ordering check and are named explicitly. SAC left the
+# comparison (issue 19 item 3; policies/README.md): at 400-930 env-steps/s here it needs hours of a core a seed
+# to converge (1.5 M steps in 75 min: 49 m on the hauls, 589 s over rated), and as an unconstrained policy it
+# adds nothing to ppo's row; `--controllers sac` still runs it.
+MAIN_COMPARISON = ("autopilot", "mpc", "mpc_unconstrained", "ppo", "ppo_lagrangian", "ppo_shield")
 
 
 def default_controllers() -> tuple[list[str], dict[str, str]]:

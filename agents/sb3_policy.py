@@ -22,8 +22,11 @@ training (agents.training.wrappers.ShieldVecEnv). ``shield.vessel`` names the ve
 engine rating the shield models, like the MPC's ``prediction.vessel``: default ``trawler`` (the nominal vessel
 the policies trained on; a real shield knows the design data, not the plant's state in service), or ``env``
 for the environment's own model (exact by construction on every variant); agents/shield.py lists what it
-measures and what it assumes. Decision time: the wall time of the batched forward pass
-(and shield) per ship, in ``last_decision_s``.
+measures and what it assumes. A residual policy (training config ``policy.residual``, agents.residual) acts
+through its base controller, built here for the environment: the model sees the observation with the base
+action appended and its action is the base's plus the scaled correction, then shielded, as in training.
+Decision time: the wall time of the batched forward pass (and base controller and shield) per ship, in
+``last_decision_s``.
 """
 from __future__ import annotations
 

@@ -189,3 +189,42 @@ def test_a_trained_residual_policy_acts_in_the_benchmark_as_its_training_compose
     expected = ctl.shield.project_obs(summed, obs, ctx.scales).actions
     np.testing.assert_allclose(actions, expected, rtol=0, atol=1e-6)
     assert ctl.model.policy.obs_mirror == tuple(observations.MIRROR) + action_mirror(NAMES)
+
+
+def test_the_autopilot_s_heading_integral_takes_back_a_persistent_rudder_correction():
+    """Integral action rejects a constant input disturbance (control.md section 2: the heading PID's integral holds
+    the steady crab): with +0.05 (1.75 deg) added to every rudder command the autopilot ends up commanding 0.05
+    less, and the rudder the ship carries is the uncorrected run's. So an action-level residual on the autopilot
+    shapes its transients, not the steady rudder (docs/training.md)."""
+    weather = {"scenario": "bf7", "wind_from_deg": 60.0, "wave_from_deg": 60.0, "current_from_deg": 90.0}
+    carried, commanded = [], []
+    for bias in (0.0, 0.05):
+        env = TrackKeepingVectorEnv(1, "trackkeeping")
+        obs, _ = env.reset(seed=[910001], options={"weather": [weather]})
+        pilot = make("autopilot", ControllerContext.from_env(env))
+        pilot.reset(1)
+        info, applied, base = reset_instruments(env), [], []
+        for _ in range(600):
+            a = pilot.act(obs, info)
+            action = a + np.float32([bias, 0, 0, 0])
+            obs, _, _, _, step_info = env.step(action)
+            info = instrument_info(step_info)
+            applied.append(action[0, 0]), base.append(a[0, 0])
+        carried.append(np.mean(applied[300:])), commanded.append(np.mean(base[300:]))
+    assert abs(carried[1] - carried[0]) < 0.005  # the same steady rudder, to 0.2 deg
+    assert commanded[1] - commanded[0] == pytest.approx(-0.05, abs=0.005)  # the integral supplies the difference
+
+
+def test_a_residual_policy_loads_in_one_call_with_its_autopilot(residual_run):
+    """agents.load_policy restores the residual policy with its base: on a plain single env its action is the
+    benchmark controller's on the same observation."""
+    from agents import load_policy
+
+    pilot = load_policy(residual_run)
+    env = pilot.env
+    obs, info = env.reset(seed=11)
+    action = pilot.predict(obs, info)
+    ctl = make(str(residual_run), ControllerContext.from_env(env))
+    ctl.reset(1)
+    np.testing.assert_allclose(action, ctl.act(obs[None], reset_instruments(env))[0], rtol=0, atol=1e-6)
+    assert pilot.controller.residual is not None

@@ -37,15 +37,21 @@ def test_there_is_a_suite_per_condition_of_issue_11():
         assert cfg.env.config == "trackkeeping" or name in ON_THE_MIXTURE and cfg.env.mixture is not None
 
 
-ON_THE_MIXTURE = ("ppo_lagrangian_haul", "ppo_lagrangian_residual", "ppo_shield_residual")  # the task distribution
+ON_THE_MIXTURE = ("ppo_lagrangian_haul", "ppo_lagrangian_residual", "ppo_shield_residual",
+                  "ppo_lagrangian_residual_fast")  # the task distribution (the fast one: 4x the ships of each entry)
 
 
 @pytest.mark.parametrize("name", ON_THE_MIXTURE[1:])
 def test_the_residual_configs_train_on_the_haul_mixture_itself(name):
     def entries(config: str) -> list[tuple]:
-        return [(p.name, p.ships, p.config.vessel_source(), p.config.track) for p in env_parts(load_train_config(config))]
+        return [(p.name, p.config.vessel_source(), p.config.track) for p in env_parts(load_train_config(config))]
+
+    def ships(config: str) -> list[int]:
+        return [p.ships for p in env_parts(load_train_config(config))]
 
     assert entries(name) == entries("ppo_lagrangian_haul")
+    factor = 4 if name.endswith("_fast") else 1
+    assert ships(name) == [factor * n for n in ships("ppo_lagrangian_haul")]
 
 
 @pytest.mark.parametrize("path", SUITES, ids=lambda p: p.stem)

@@ -182,3 +182,20 @@ def test_the_training_bench_times_a_config_with_overrides(capsys):
     assert out["ppo_steps_per_s"] == details["steps_per_s"] > 0
     assert bench.main(["--configs", "ppo", "--set", "n_envs"]) != 0
     assert "argument --set: expected key=value" in capsys.readouterr().err
+
+
+def test_the_training_curves_plot_against_wall_time(tmp_path):
+    """agents.training.plots --x wall: the time-to-target axis (minutes of the run); an unknown axis is refused."""
+    from agents.training.plots import main as plots_main, plot_runs
+
+    from ship.configbase import ConfigError
+
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "curves.csv").write_text("timesteps,time_s,return,cost,lambda\n" + "".join(
+        f"{16384 * k},{12.0 * k},{100 + k},{max(5 - k, 0)},{0.5}\n" for k in range(1, 12)))
+    (run / "eval.csv").write_text("timesteps,time_s,return,cost\n163840,130.0,150,0\n")
+    out = tmp_path / "curves.png"
+    assert plots_main(["--runs", f"r={run}", "--out", str(out), "--x", "wall"]) == 0 and out.stat().st_size > 10_000
+    with pytest.raises(ConfigError, match="argument --x: expected one of"):
+        plot_runs({"r": run}, out, x="minutes")

@@ -5,7 +5,9 @@
 
 Three panels sharing the step axis: the training ships' mean episode return (lines; curves.csv) with the
 validation episodes' (markers; eval.csv), the mean episode cost (s over rated torque, log scale, with each
-run's cost limit dashed where it has one), and lambda for the runs that have a multiplier.
+run's cost limit dashed where it has one), and lambda for the runs that have a multiplier. ``--x wall`` draws
+them against the run's wall time instead (minutes, validations included: the time-to-target axis, on which
+two configs of different throughput compare).
 """
 from __future__ import annotations
 
@@ -37,13 +39,20 @@ def read_csv(path: Path) -> dict[str, np.ndarray]:
     return {k: np.array([float(r[k]) if r[k] not in ("", None) else np.nan for r in rows]) for k in rows[0]}
 
 
-def plot_runs(runs: Mapping[str, Path], out: Path, smooth: int = 5) -> Path:
-    """The three-panel figure of the runs {label: run folder} written to ``out`` (PNG)."""
+AXES = {"steps": ("timesteps", 1e6, "env-steps (millions)"), "wall": ("time_s", 60.0, "wall time (min)")}
+
+
+def plot_runs(runs: Mapping[str, Path], out: Path, smooth: int = 5, x: str = "steps") -> Path:
+    """The three-panel figure of the runs {label: run folder} written to ``out`` (PNG), against env-steps or, with
+    ``x`` "wall", the run's wall time."""
+    if x not in AXES:
+        raise ConfigError(f"argument --x: expected one of {sorted(AXES)}, got {x!r}")
+    column, unit, x_label = AXES[x]
     fig, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
     for k, (label, folder) in enumerate(runs.items()):
         color = f"C{k}"
         curves = read_csv(folder / "curves.csv")
-        steps = curves["timesteps"] / 1e6
+        steps = curves[column] / unit
         for ax, key in ((axes[0], "return"), (axes[1], "cost")):
             y = curves[key] if key == "return" else np.maximum(curves[key], COST_FLOOR)  # 0 drawn at the floor
             ok = np.isfinite(y)
@@ -51,8 +60,8 @@ def plot_runs(runs: Mapping[str, Path], out: Path, smooth: int = 5) -> Path:
             ax.plot(steps[ok][len(steps[ok]) - len(axes_y):], axes_y, color=color, label=f"{label} (training)")
         evals = read_csv(folder / "eval.csv") if (folder / "eval.csv").is_file() else {}
         if evals:
-            axes[0].plot(evals["timesteps"] / 1e6, evals["return"], "o", color=color, ms=4, label=f"{label} (validation)")
-            axes[1].plot(evals["timesteps"] / 1e6, np.maximum(evals["cost"], COST_FLOOR), "o", color=color, ms=4)
+            axes[0].plot(evals[column] / unit, evals["return"], "o", color=color, ms=4, label=f"{label} (validation)")
+            axes[1].plot(evals[column] / unit, np.maximum(evals["cost"], COST_FLOOR), "o", color=color, ms=4)
         if np.isfinite(curves.get("lambda", np.array([np.nan]))).any():
             axes[2].plot(steps, curves["lambda"], color=color, label=label)
         config = yaml.safe_load((folder / "config.yaml").read_text()) if (folder / "config.yaml").is_file() else {}
@@ -63,12 +72,12 @@ def plot_runs(runs: Mapping[str, Path], out: Path, smooth: int = 5) -> Path:
     axes[1].set_ylabel(f"episode cost (s over rated torque;\n0 drawn at {COST_FLOOR:g})")
     axes[1].set_yscale("log")
     axes[2].set_ylabel("multiplier lambda")
-    axes[2].set_xlabel("env-steps (millions)")
+    axes[2].set_xlabel(x_label)
     for ax in axes:
         ax.grid(alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=8)
-    fig.suptitle("Training curves (mean over the episodes ended in each rollout; validation: 32 fixed seeds)")
+    fig.suptitle("Training curves (mean over the episodes ended in each rollout; validation: its fixed seeds)")
     fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=110)
@@ -93,12 +102,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m agents.training.plots", description=__doc__.split("\n\n")[0])
     p.add_argument("--runs", nargs="+", required=True, metavar="LABEL=FOLDER")
     p.add_argument("--out", type=Path, required=True, help="PNG file")
+    p.add_argument("--x", choices=sorted(AXES), default="steps", help="the x axis: env-steps or the run's wall time")
     args = p.parse_args(argv)
     try:
         runs = parse_runs(args.runs)
     except ConfigError as exc:
         return fail(exc)
-    print(plot_runs(runs, args.out))
+    print(plot_runs(runs, args.out, x=args.x))
     return 0
 
 
