@@ -178,7 +178,7 @@ def is_learned(name: str) -> bool:
 # comparison (issue 19 item 3; policies/README.md): at 400-930 env-steps/s here it needs hours of a core a seed
 # to converge (1.5 M steps in 75 min: 49 m on the hauls, 589 s over rated), and as an unconstrained policy it
 # adds nothing to ppo's row; `--controllers sac` still runs it.
-MAIN_COMPARISON = ("autopilot", "mpc", "mpc_unconstrained", "ppo", "ppo_lagrangian", "ppo_shield")
+MAIN_COMPARISON = ("autopilot", "mpc", "mpc_unconstrained", "ppo", "ppo_lagrangian", "ppo_shield", "ppo_lagrangian_residual")
 
 
 def default_controllers() -> tuple[list[str], dict[str, str]]:

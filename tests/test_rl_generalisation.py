@@ -31,7 +31,11 @@ def test_there_is_a_suite_per_condition_of_issue_11():
     assert {p.stem for p in SUITES} == {"haul_turn", "strong_current", "mmg_rudder", "cubic_hull", "heavy_gear", "long_warp",
                                         "fouled_propeller", "reference"}
     for path in sorted((CONFIG_ROOT.parent / "policies").glob("*/config.yaml")):  # every shipped policy trained on
-        assert parse_train_config(read_yaml(path), str(path)).env.config == "trackkeeping"  # the straight line
+        env = parse_train_config(read_yaml(path), str(path)).env  # the straight line, or the residual on the mixture
+        if path.parent.name == "ppo_lagrangian_residual":
+            assert [e.config for e in env.mixture] == [e.config for e in load_train_config("ppo_lagrangian_haul").env.mixture]
+        else:
+            assert env.config == "trackkeeping", path
     for name in available("train"):
         cfg = load_train_config(name)
         assert cfg.env.config == "trackkeeping" or name in ON_THE_MIXTURE and cfg.env.mixture is not None
