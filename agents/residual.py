@@ -15,7 +15,7 @@ range: 0.5 lets it move the rudder by 17.5 deg and the rpm by a quarter of the r
 
 The base controller knows only the bridge's knowledge (agents.base), as every controller does, so the residual
 policy is one too. It is mirror-equivariant where the base is (the autopilot is), so ``base_*`` mirror as the
-actions do (``mirror_signs``). One ``ResidualBase`` serves the training (agents.training.wrappers.ResidualVecEnv,
+actions do (envs.actions.ACTION_MIRROR). One ``ResidualBase`` serves the training (agents.training.wrappers.ResidualVecEnv,
 each ship restarted as its episode ends), the training's validation (agents.training.evaluation) and the
 benchmark (agents.sb3_policy), so the three see the same observation and action.
 """
@@ -26,7 +26,6 @@ from typing import Annotated, Any, Mapping, Optional, Sequence
 import numpy as np
 from pydantic import Field
 
-from envs.actions import action_mirror
 from ship.configbase import ConfigError, Frozen
 
 from .base import Controller, ControllerContext
@@ -43,11 +42,6 @@ class ResidualSpec(Frozen):
 def base_names(action_names: Sequence[str]) -> tuple[str, ...]:
     """The observation columns a residual policy gains: the base controller's action components."""
     return tuple(f"base_{name}" for name in action_names)
-
-
-def mirror_signs(action_names: Sequence[str]) -> tuple[float, ...]:
-    """The sign of each ``base_*`` column in the port-starboard mirror image (the action's own, envs.actions)."""
-    return action_mirror(tuple(action_names))
 
 
 class ResidualBase:
@@ -70,12 +64,9 @@ class ResidualBase:
             raise ConfigError(f"{source}: key 'policy.residual.controller': {spec.controller!r} "
                               f"({type(self.controller).__name__}) cannot restart single ships (reset_ships), which "
                               "training with auto-resetting ships needs")
-        self.names = base_names(context.action_names)
-        self.last: Optional[np.ndarray] = None  # the base actions of the last ``act``
 
     def reset(self, n: int, seeds: Optional[Sequence[Optional[int]]] = None) -> None:
         self.controller.reset(n, seeds)
-        self.last = None
 
     def reset_ships(self, ships: np.ndarray) -> None:
         self.controller.reset_ships(ships)
@@ -85,8 +76,7 @@ class ResidualBase:
 
     def act(self, obs: np.ndarray, info: Mapping[str, np.ndarray]) -> np.ndarray:
         """The base controller's actions (n, act_dim), float32 in [-1, 1]."""
-        self.last = np.clip(np.asarray(self.controller.act(obs, info), dtype=np.float32), -1.0, 1.0)
-        return self.last
+        return np.clip(np.asarray(self.controller.act(obs, info), dtype=np.float32), -1.0, 1.0)
 
     @staticmethod
     def observe(own: np.ndarray, base: np.ndarray) -> np.ndarray:
@@ -99,4 +89,4 @@ class ResidualBase:
         return np.clip(base + np.float32(self.spec.scale) * correction, -1.0, 1.0).astype(np.float32)
 
 
-__all__ = ["ResidualBase", "ResidualSpec", "base_names", "mirror_signs"]
+__all__ = ["ResidualBase", "ResidualSpec", "base_names"]

@@ -69,7 +69,7 @@ from .runfolder import (MODEL_FILE, NORMALIZER_FILE, REPLAY_FILE, RESUME_OVERRID
                         write_checkpoint, write_config)
 from .user_callbacks import build_user_callbacks
 from .wrappers import MONITOR_FILE, EpisodeMonitor, MonitorCsv, ResidualVecEnv, ShieldVecEnv, adapters
-from ..residual import base_names, mirror_signs
+from ..residual import base_names
 
 AnyConfig = Union[PPOConfig, SACConfig, TD3Config]
 ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU}
@@ -123,7 +123,7 @@ def observation_mirror(cfg: AnyConfig) -> tuple[float, ...]:
     and a residual policy's base actions as actions mirror."""
     signs = tuple(observations.MIRROR)
     if cfg.policy.residual is not None:
-        signs += mirror_signs(action_names(env_config(cfg).actions))
+        signs += action_mirror(action_names(env_config(cfg).actions))
     return signs
 
 
